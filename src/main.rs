@@ -1,0 +1,15 @@
+//! `bpm`: parse the command line, call the library, print errors. Nothing else lives here.
+
+use clap::Parser;
+
+fn main() {
+    let cli = bpm_design::cli::Cli::parse();
+    if let Err(e) = bpm_design::cli::run(cli) {
+        let err = e.error();
+        eprintln!("error: {err}");
+        for cause in err.chain().skip(1) {
+            eprintln!("  caused by: {cause}");
+        }
+        std::process::exit(e.exit_code());
+    }
+}

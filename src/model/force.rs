@@ -1,0 +1,457 @@
+//! Static force models behind one trait.
+//!
+//! | id | equation | geometry |
+//! |---|---|---|
+//! | `chou-hannaford` | F = (π D_90² / 4) P (3 cos² θ − 1) (2-14, = Gaylord 2-6) | cylindrical |
+//! | `tsagarakis-caldwell` | F = (π P / 4)(2 D_90² cos² θ − max(D, d)²) (2-20, 2-21) | cylindrical |
+//! | `tondu-lopez` | F = π r_o² P [a (1 − k ε)² − b], a = 3/tan² α_o, b = 1/sin² α_o (2-25) | cylindrical |
+//! | `force-based` | hoop − longitudinal tension with walls, bladder, cones and friction (5-2…5-27) | frustum |
+//!
+//! In Tsagarakis–Caldwell's notation D_o is the diameter at 90° (our D_90) and D_cap the end cap
+//! (our d): while the braid is narrower than the cap, the cap's area carries the end load (2-21).
+//! Tondu–Lopez's k is "estimated experimentally"; here it is set from one measured fact of the
+//! thesis instead of from rows: their force must vanish at the measured maximum contraction angle
+//! of 48° (3.4), which gives k = ε(54.7°)/ε(48°) = 1.339 for θ_o = 20°.
+//!
+//! ## The force-based model
+//! Middle section, thin walls (5-2, 5-4, corrected as MODEL_NOTES lists): the gas acts on the
+//! bladder's inner diameter D_p = D − t_f − 2 t_b; the bladder (mid-surface D_b = D − t_f − t_b)
+//! carries σ_bh t_b of the hoop load and σ_bl π D_b t_b of the end load. Per unit length one wall
+//! of the braid carries h = P D_p / 2 − σ_bh t_b; the N fibres crossing an axial cut, each at θ,
+//! give N T sin θ tan θ / (π D) = h (5-5, 5-9), so the total fibre tension is
+//! N T_h = π D h / (sin θ tan θ), and its axial part N T_h cos θ = π D h cot² θ. The longitudinal
+//! load (5-4, 5-12 without its stray L) is F_l = N T_l cos θ = P π D_p² / 4 − σ_bl π D_b t_b.
+//!
+//! The net force on the fixture is F = N T_h cos θ − F_l ∓ f_s (5-13, 5-16, 5-17), friction from
+//! [`friction`](super::friction). Cutting the muscle through its middle section shows that this
+//! already contains the ends: the fixture, the cone and the gas inside it form one free body whose
+//! axial balance needs only the tension and the gas thrust at the cut. The cones enter through the
+//! geometry (a given length puts the middle section at a larger angle when the ends are small) and
+//! through the fibre tension at the fixture, where the fibres arrive at θ_e on a cone of angle β:
+//! T_e = (F + P π d_p² / 4) / (N cos θ_e cos β) (5-14, 5-15). Applying cos θ_e cos β to the middle
+//! tension instead, as (5-16) is printed, counts the cone wall load twice; on the shipped data it
+//! gives 13.2 % isometric error instead of 11.3 %.
+
+use super::bladder::bladder_state;
+use super::friction::{Contact, hertz_contact, static_friction_n};
+use super::geometry::{self, Shape};
+use super::{GaugePressure, ModelError, Muscle, check_pressure};
+use std::f64::consts::PI;
+
+/// Which way the muscle is moving, which sets the sign of friction (5-26).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Motion {
+    /// Contracting, or held at a length while being inflated: friction lowers the force.
+    Contracting,
+    /// Being stretched: friction raises the force.
+    Stretching,
+    /// No friction (the lossless force).
+    Frictionless,
+}
+
+impl Motion {
+    fn sign(self) -> f64 {
+        match self {
+            Motion::Contracting => -1.0,
+            Motion::Stretching => 1.0,
+            Motion::Frictionless => 0.0,
+        }
+    }
+}
+
+/// A static force model.
+pub trait ForceModel: Sync + Send {
+    /// The model's id (`chou-hannaford`, …).
+    fn id(&self) -> ModelId;
+
+    /// Muscle force in N at overall length `length_m` (m) and gauge pressure `p`.
+    fn force_at_length(
+        &self,
+        m: &Muscle,
+        length_m: f64,
+        p: GaugePressure,
+        motion: Motion,
+    ) -> Result<f64, ModelError>;
+
+    /// The overall lengths [min, max] in m at which the model can be evaluated.
+    fn length_range(&self, m: &Muscle) -> Result<(f64, f64), ModelError>;
+}
+
+/// The ids of the built-in models.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ModelId {
+    /// Gaylord / Chou–Hannaford (2-14).
+    ChouHannaford,
+    /// Tsagarakis–Caldwell with end caps (2-20, 2-21).
+    TsagarakisCaldwell,
+    /// Tondu–Lopez with contraction correction (2-25).
+    TonduLopez,
+    /// The force-based model (5-2…5-27).
+    ForceBased,
+}
+
+impl ModelId {
+    /// Every model, in report order.
+    pub const ALL: [ModelId; 4] = [
+        ModelId::ChouHannaford,
+        ModelId::TsagarakisCaldwell,
+        ModelId::TonduLopez,
+        ModelId::ForceBased,
+    ];
+
+    /// The id as written on the command line and in reports.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ModelId::ChouHannaford => "chou-hannaford",
+            ModelId::TsagarakisCaldwell => "tsagarakis-caldwell",
+            ModelId::TonduLopez => "tondu-lopez",
+            ModelId::ForceBased => "force-based",
+        }
+    }
+
+    /// Parse an id; the error lists the valid ones.
+    pub fn parse(s: &str) -> Result<ModelId, String> {
+        ModelId::ALL
+            .into_iter()
+            .find(|m| m.as_str() == s)
+            .ok_or_else(|| {
+                let ids: Vec<_> = ModelId::ALL.iter().map(|m| m.as_str()).collect();
+                format!("unknown model \"{s}\"; valid models: {}", ids.join(", "))
+            })
+    }
+
+    /// The model implementation with its default parameters.
+    pub fn model(self) -> &'static dyn ForceModel {
+        match self {
+            ModelId::ChouHannaford => &ChouHannaford,
+            ModelId::TsagarakisCaldwell => &TsagarakisCaldwell,
+            ModelId::TonduLopez => &TONDU_LOPEZ_THESIS,
+            ModelId::ForceBased => &ForceBased,
+        }
+    }
+}
+
+impl std::fmt::Display for ModelId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+fn cylindrical_range(m: &Muscle) -> Result<(f64, f64), ModelError> {
+    let (js, jc) = geometry::jamming_angles(&m.braid)?;
+    Ok((
+        geometry::cylindrical_length_m(&m.braid, jc),
+        geometry::cylindrical_length_m(&m.braid, js),
+    ))
+}
+
+/// Gaylord / Chou–Hannaford ideal model (2-14): lossless, zero wall thickness, cylindrical.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ChouHannaford;
+
+impl ChouHannaford {
+    /// F = (π D_90² / 4) P (3 cos² θ − 1), N, at braid angle `theta` (rad) and gauge `p_pa` (Pa).
+    pub fn force_at_angle(m: &Muscle, theta: f64, p_pa: f64) -> f64 {
+        let d90 = m.braid.d90_m();
+        let c = theta.cos();
+        PI * d90 * d90 / 4.0 * p_pa * (3.0 * c * c - 1.0)
+    }
+}
+
+impl ForceModel for ChouHannaford {
+    fn id(&self) -> ModelId {
+        ModelId::ChouHannaford
+    }
+    fn force_at_length(
+        &self,
+        m: &Muscle,
+        l: f64,
+        p: GaugePressure,
+        _: Motion,
+    ) -> Result<f64, ModelError> {
+        let p = check_pressure(p)?;
+        let t = geometry::cylindrical_angle(&m.braid, l)?;
+        Ok(Self::force_at_angle(m, t, p))
+    }
+    fn length_range(&self, m: &Muscle) -> Result<(f64, f64), ModelError> {
+        cylindrical_range(m)
+    }
+}
+
+/// Tsagarakis–Caldwell with end caps (2-20, 2-21).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct TsagarakisCaldwell;
+
+impl ForceModel for TsagarakisCaldwell {
+    fn id(&self) -> ModelId {
+        ModelId::TsagarakisCaldwell
+    }
+    fn force_at_length(
+        &self,
+        m: &Muscle,
+        l: f64,
+        p: GaugePressure,
+        _: Motion,
+    ) -> Result<f64, ModelError> {
+        let p = check_pressure(p)?;
+        let t = geometry::cylindrical_angle(&m.braid, l)?;
+        let d90 = m.braid.d90_m();
+        let cap = geometry::cylindrical_diameter_m(&m.braid, t).max(m.end_diameter_m);
+        let c = t.cos();
+        Ok(PI * p / 4.0 * (2.0 * d90 * d90 * c * c - cap * cap))
+    }
+    fn length_range(&self, m: &Muscle) -> Result<(f64, f64), ModelError> {
+        cylindrical_range(m)
+    }
+}
+
+/// Tondu–Lopez with the contraction correction k (2-25).
+#[derive(Clone, Copy, Debug)]
+pub struct TonduLopez {
+    /// Contraction correction factor k (dimensionless).
+    pub k: f64,
+}
+
+/// Tondu–Lopez with k set so that the force vanishes at 48° (thesis 3.4), for θ_o = 20°.
+pub const TONDU_LOPEZ_THESIS: TonduLopez = TonduLopez { k: 1.339_221_074 };
+
+impl TonduLopez {
+    /// k such that the force vanishes at `zero_angle` for a braid made at `theta_o` (rad).
+    pub fn k_for_zero_force_at(zero_angle: f64, theta_o: f64) -> f64 {
+        let eps = |t: f64| 1.0 - t.cos() / theta_o.cos();
+        let ideal = (1.0f64 / 3.0).sqrt().acos();
+        eps(ideal) / eps(zero_angle)
+    }
+}
+
+impl ForceModel for TonduLopez {
+    fn id(&self) -> ModelId {
+        ModelId::TonduLopez
+    }
+    fn force_at_length(
+        &self,
+        m: &Muscle,
+        l: f64,
+        p: GaugePressure,
+        _: Motion,
+    ) -> Result<f64, ModelError> {
+        let p = check_pressure(p)?;
+        geometry::cylindrical_angle(&m.braid, l)?; // range check
+        let a0 = super::muscle::THETA_O;
+        let l0 = m.braid.original_length_m();
+        let r0 = m.braid.original_diameter_m() / 2.0;
+        let eps = (l0 - l) / l0;
+        let a = 3.0 / a0.tan().powi(2);
+        let b = 1.0 / a0.sin().powi(2);
+        Ok(PI * r0 * r0 * p * (a * (1.0 - self.k * eps).powi(2) - b))
+    }
+    fn length_range(&self, m: &Muscle) -> Result<(f64, f64), ModelError> {
+        cylindrical_range(m)
+    }
+}
+
+/// The force-based model (5-2…5-27) on the frustum-end geometry.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ForceBased;
+
+/// Every term of the force-based model at one state. Forces in N.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForceBreakdown {
+    /// The geometry at this state.
+    pub shape: Shape,
+    /// Axial part of the hoop-driven fibre tension, N T_h cos θ, N.
+    pub hoop_n: f64,
+    /// Longitudinal load F_l, N.
+    pub longitudinal_n: f64,
+    /// Static friction magnitude f_s, N.
+    pub friction_n: f64,
+    /// Net muscle force F, N (positive pulls the ends together).
+    pub force_n: f64,
+    /// Tension of one fibre band at the end fixture T_e, N (5-15).
+    pub fixture_tension_n: f64,
+    /// The Hertz contact of the crossings.
+    pub contact: Contact,
+}
+
+impl ForceBased {
+    /// Force and its terms at middle braid angle `theta` (rad).
+    pub fn breakdown_at_angle(
+        m: &Muscle,
+        theta: f64,
+        p: GaugePressure,
+        motion: Motion,
+    ) -> Result<ForceBreakdown, ModelError> {
+        let p = check_pressure(p)?;
+        let shape = geometry::frustum_shape(m, theta)?;
+        Ok(Self::breakdown(m, shape, p, motion))
+    }
+
+    /// Force at middle braid angle `theta` (rad), N.
+    pub fn force_at_angle(
+        m: &Muscle,
+        theta: f64,
+        p: GaugePressure,
+        motion: Motion,
+    ) -> Result<f64, ModelError> {
+        Ok(Self::breakdown_at_angle(m, theta, p, motion)?.force_n)
+    }
+
+    /// The model on a precomputed shape; `p_pa` gauge, Pa.
+    pub fn breakdown(m: &Muscle, shape: Shape, p_pa: f64, motion: Motion) -> ForceBreakdown {
+        let t_f = m.braid.thickness_m;
+        let t_b = m.bladder.thickness_m;
+        let d = shape.diameter_m;
+        let d_p = d - t_f - 2.0 * t_b;
+        let d_b = d - t_f - t_b;
+        let bl = bladder_state(m, d, shape.length_m);
+        let (s, c) = shape.theta.sin_cos();
+        let hoop_line = p_pa * d_p / 2.0 - bl.hoop_stress_pa * t_b;
+        let hoop = PI * d * hoop_line * (c * c) / (s * s);
+        let longitudinal = p_pa * PI * d_p * d_p / 4.0 - bl.longitudinal_stress_pa * PI * d_b * t_b;
+        let contact = hertz_contact(m, &shape, p_pa);
+        let friction = static_friction_n(m, &contact, p_pa, longitudinal);
+        let force = hoop - longitudinal + motion.sign() * friction;
+        let d_pe = (m.end_diameter_m - t_f - 2.0 * t_b).max(0.0);
+        let proj = shape.theta_end.cos() * shape.beta.cos();
+        let fixture_tension = (force + p_pa * PI * d_pe * d_pe / 4.0) / (m.braid.band_count * proj);
+        ForceBreakdown {
+            shape,
+            hoop_n: hoop,
+            longitudinal_n: longitudinal,
+            friction_n: friction,
+            force_n: force,
+            fixture_tension_n: fixture_tension,
+            contact,
+        }
+    }
+}
+
+impl ForceModel for ForceBased {
+    fn id(&self) -> ModelId {
+        ModelId::ForceBased
+    }
+    fn force_at_length(
+        &self,
+        m: &Muscle,
+        l: f64,
+        p: GaugePressure,
+        motion: Motion,
+    ) -> Result<f64, ModelError> {
+        let p_pa = check_pressure(p)?;
+        let t = geometry::frustum_angle_at_length(m, l)?;
+        let shape = geometry::frustum_shape(m, t)?;
+        Ok(Self::breakdown(m, shape, p_pa, motion).force_n)
+    }
+    fn length_range(&self, m: &Muscle) -> Result<(f64, f64), ModelError> {
+        geometry::frustum_length_range(m)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn n2() -> Muscle {
+        Muscle::doumit_pet(2.0, 0.019, 0.025, 0.020).unwrap()
+    }
+
+    #[test]
+    fn chou_hannaford_hand_value() {
+        // D90 = 5.5552 cm → π D90²/4 = 24.237 cm²; at 30°, 3cos² − 1 = 1.25; P = 200 kPa → 606 N.
+        let f = ChouHannaford::force_at_angle(&n2(), 30f64.to_radians(), 200e3);
+        assert_relative_eq!(f, 605.9, epsilon = 0.2);
+        let zero = ChouHannaford::force_at_angle(&n2(), (1.0f64 / 3.0).sqrt().acos(), 200e3);
+        assert!(zero.abs() < 1e-9);
+    }
+
+    #[test]
+    fn tondu_lopez_k_from_48_degrees() {
+        let k = TonduLopez::k_for_zero_force_at(48f64.to_radians(), 20f64.to_radians());
+        assert_relative_eq!(k, TONDU_LOPEZ_THESIS.k, epsilon = 1e-8);
+        // With k = 1 it is the ideal model.
+        let m = n2();
+        let l = 0.30;
+        let tl = TonduLopez { k: 1.0 }
+            .force_at_length(&m, l, GaugePressure(2e5), Motion::Frictionless)
+            .unwrap();
+        let ch = ChouHannaford
+            .force_at_length(&m, l, GaugePressure(2e5), Motion::Frictionless)
+            .unwrap();
+        assert_relative_eq!(tl, ch, max_relative = 1e-10);
+    }
+
+    #[test]
+    fn tsagarakis_caldwell_uses_the_cap_when_narrower() {
+        let m = n2(); // d = 2.5 cm > D at 20° (1.9 cm)
+        let t = 20f64.to_radians();
+        let l = geometry::cylindrical_length_m(&m.braid, t);
+        let f = TsagarakisCaldwell
+            .force_at_length(&m, l, GaugePressure(2e5), Motion::Frictionless)
+            .unwrap();
+        let d90 = m.braid.d90_m();
+        let expect = PI * 2e5 / 4.0 * (2.0 * d90 * d90 * t.cos().powi(2) - 0.025f64.powi(2));
+        assert_relative_eq!(f, expect, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn force_based_hand_value_without_walls_is_ideal() {
+        // With no walls, no bladder stress and no friction, the middle-section balance is the
+        // ideal model at the middle angle.
+        let mut m = n2();
+        m.braid.thickness_m = 0.0;
+        m.bladder.thickness_m = 0.0;
+        m.braid.friction_static = 0.0;
+        let t = 33f64.to_radians();
+        let f = ForceBased::force_at_angle(&m, t, GaugePressure(2e5), Motion::Contracting).unwrap();
+        assert_relative_eq!(
+            f,
+            ChouHannaford::force_at_angle(&m, t, 2e5),
+            max_relative = 1e-12
+        );
+    }
+
+    #[test]
+    fn force_based_terms_hand_value() {
+        // n2_D1.9_E2.5 at θ = 30°, 207 kPa: D = 2.7776 cm, D_p = 2.5268 cm; bladder hoop strain
+        // (2.7776 − 0.0508)/2.0 − 1 = 0.3634.
+        let m = n2();
+        let b = ForceBased::breakdown_at_angle(
+            &m,
+            30f64.to_radians(),
+            GaugePressure(207e3),
+            Motion::Contracting,
+        )
+        .unwrap();
+        let sigma = m
+            .bladder
+            .law
+            .stress_pa(0.027776 / 0.02 - 0.000508 / 0.02 - 1.0);
+        let hoop = PI * 0.027_776 * (207e3 * 0.025_268 / 2.0 - sigma * 1e-3) * 3.0;
+        assert_relative_eq!(b.hoop_n, hoop, max_relative = 1e-3);
+        let long = 207e3 * PI * 0.025_268f64.powi(2) / 4.0; // bladder shortened: σ_bl = 0
+        assert_relative_eq!(b.longitudinal_n, long, max_relative = 1e-3);
+        assert_relative_eq!(
+            b.force_n,
+            b.hoop_n - b.longitudinal_n - b.friction_n,
+            epsilon = 1e-9
+        );
+        assert_relative_eq!(
+            b.friction_n,
+            0.2 * (207e3 * b.contact.area_m2 + b.longitudinal_n),
+            max_relative = 1e-12
+        );
+        // The Hertz term alone is a few newtons (MODEL_NOTES).
+        assert!(0.2 * 207e3 * b.contact.area_m2 < 15.0);
+    }
+
+    #[test]
+    fn parse_lists_valid_ids() {
+        assert_eq!(ModelId::parse("force-based").unwrap(), ModelId::ForceBased);
+        let e = ModelId::parse("nope").unwrap_err();
+        assert!(
+            e.contains("chou-hannaford") && e.contains("tondu-lopez"),
+            "{e}"
+        );
+    }
+}

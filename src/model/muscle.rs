@@ -1,0 +1,349 @@
+//! The muscle as data: braid, bladder, end fixtures, and the `doumit-pet` preset.
+//!
+//! A muscle is described by what can be measured on the bench, not by derived angles:
+//!
+//! - braid: uncoiled fibre length L_y, turns n, band count N, band width w, braid wall thickness
+//!   t_f, fibre modulus E and Poisson ratio ν, friction coefficients μ_s, μ_d;
+//! - bladder: original outer diameter B, wall thickness t_b, original length, stress–strain law;
+//! - ends: fixture diameter d and cone generator length L_z (thesis 4.1).
+//!
+//! The braid as made is measured at θ_o = 20° (thesis 3.2): D_o and L_o there, so
+//! L_y = π n D_o / sin θ_o and L_o = L_y cos θ_o (from 4-1, 4-2).
+//!
+//! ## The `doumit-pet` preset (thesis prototypes) and where each value comes from
+//! | value | source |
+//! |---|---|
+//! | θ_o = 20° | 3.2: "D_o and L_o are measured when the braid angle is 20°" |
+//! | w = 0.96 mm | 5.1.2: four 0.254 mm PET monofilaments form a band ≈ 0.96 mm wide |
+//! | N·w | Table 4-2 with (4-10): sin θ_js cos θ_js = N w / (2 L_y / n); 12° for the D1.9 braid, 13.5° for the D0.9 braid; other diameters keep the 12° coverage ("irrespective of their length", 6.1) |
+//! | t_f = 0.508 mm | two crossing layers of 0.254 mm filaments (5.1.2) |
+//! | E = 3 GPa | 5.1.2, PET tensile test (Fig. 5-2) |
+//! | ν = 0.40 | PET handbook value (the thesis gives none) |
+//! | μ_s = μ_d = 0.20 | 5.1.2: PET on PET 0.2–0.3; the lower bound, not fitted |
+//! | B, t_b = 1.0 mm | 3.3.5 (bladder codes B2.0, B1.4), 5.1.1 (test strips 0.1 cm thick) |
+//! | bladder length = L_o | 3.3.5: bladder length selected to match the braid |
+//! | stress law | (5-1), fitted by the thesis up to about 100 % strain |
+//! | L_z = (D_max − d)/2 | see below |
+//!
+//! The thesis measured L_z but printed no value. The preset takes the shortest generator that
+//! lets the end open all the way to the jammed diameter D_max (4-11): at full contraction the end
+//! cone lies flat (β = 90°). This is geometry, not a fitted constant; a muscle TOML may override it.
+
+use super::{ModelError, in_range, positive};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Braid angle at which D_o and L_o are measured (thesis 3.2), rad.
+pub const THETA_O: f64 = 20.0 * PI / 180.0;
+
+/// A bladder stress–strain law: engineering stress (Pa) against engineering strain.
+///
+/// Within `0 ≤ ε ≤ fit_max_strain` the stress is the polynomial
+/// σ = Σ c_k ε^k (coefficients in kPa, ascending powers), as the thesis fitted it (5-1), floored at
+/// zero. Beyond the fitted range the tangent at `fit_max_strain` is continued: the polynomial's
+/// ε⁶ term makes it meaningless past the test (MODEL_NOTES). A compressed bladder (ε ≤ 0) buckles
+/// and carries no stress.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StressLaw {
+    /// Polynomial coefficients in kPa, c_0 first.
+    pub coefficients_kpa: [f64; 7],
+    /// Largest strain of the tensile test the polynomial was fitted to (dimensionless).
+    pub fit_max_strain: f64,
+}
+
+impl StressLaw {
+    /// Thesis eq. (5-1) for the butyl (bicycle tube) bladder:
+    /// σ_b = 17331ε⁶ − 58131ε⁵ + 75592ε⁴ − 46824ε³ + 13175ε² − 408ε − 3.5 (kPa).
+    pub fn thesis_butyl() -> Self {
+        StressLaw {
+            coefficients_kpa: [-3.5, -408.0, 13175.0, -46824.0, 75592.0, -58131.0, 17331.0],
+            fit_max_strain: 1.0,
+        }
+    }
+
+    fn poly(&self, e: f64) -> (f64, f64) {
+        // Horner for value and derivative, kPa.
+        let c = &self.coefficients_kpa;
+        let mut v = 0.0;
+        let mut d = 0.0;
+        for &ck in c.iter().rev() {
+            d = d * e + v;
+            v = v * e + ck;
+        }
+        (v, d)
+    }
+
+    /// Engineering stress in Pa at engineering strain `strain`.
+    pub fn stress_pa(&self, strain: f64) -> f64 {
+        if strain <= 0.0 {
+            return 0.0;
+        }
+        let em = self.fit_max_strain;
+        let kpa = if strain <= em {
+            self.poly(strain).0
+        } else {
+            let (v, d) = self.poly(em);
+            v + d * (strain - em)
+        };
+        kpa.max(0.0) * 1e3
+    }
+}
+
+/// The braided sleeve. All lengths in m.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Braid {
+    /// Uncoiled fibre (yarn) length L_y, m.
+    pub fibre_length_m: f64,
+    /// Fibre revolutions n over the braid length (may be fractional).
+    pub turns: f64,
+    /// Number of fibre bands N in the braid (both directions together; effective value).
+    pub band_count: f64,
+    /// Width w of one band, m.
+    pub band_width_m: f64,
+    /// Braid wall thickness t_f, m.
+    pub thickness_m: f64,
+    /// Fibre Young's modulus E, Pa.
+    pub fibre_modulus_pa: f64,
+    /// Fibre Poisson ratio ν (dimensionless).
+    pub poisson_ratio: f64,
+    /// Static fibre-on-fibre friction coefficient μ_s.
+    pub friction_static: f64,
+    /// Dynamic fibre-on-fibre friction coefficient μ_d.
+    pub friction_dynamic: f64,
+}
+
+impl Braid {
+    /// Braid diameter at θ = 90°, D_90 = L_y / (π n), m (4-1 at θ = 90°).
+    pub fn d90_m(&self) -> f64 {
+        self.fibre_length_m / (PI * self.turns)
+    }
+    /// Fibre length per turn L_y / n, m.
+    pub fn fibre_per_turn_m(&self) -> f64 {
+        self.fibre_length_m / self.turns
+    }
+    /// Original braid diameter D_o at θ_o = 20°, m.
+    pub fn original_diameter_m(&self) -> f64 {
+        self.d90_m() * THETA_O.sin()
+    }
+    /// Original braid length L_o = L_y cos θ_o, m.
+    pub fn original_length_m(&self) -> f64 {
+        self.fibre_length_m * THETA_O.cos()
+    }
+}
+
+/// The elastic inner tube. Lengths in m.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bladder {
+    /// Original (unstretched) outer diameter B, m.
+    pub diameter_m: f64,
+    /// Wall thickness t_b, m.
+    pub thickness_m: f64,
+    /// Original length between the fixtures, m.
+    pub length_m: f64,
+    /// Stress–strain law of the wall material.
+    pub law: StressLaw,
+}
+
+/// A complete muscle description. Build it with [`Muscle::new`] (validates) or
+/// [`Muscle::doumit_pet`] (the thesis preset).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Muscle {
+    /// The braided sleeve.
+    pub braid: Braid,
+    /// The bladder.
+    pub bladder: Bladder,
+    /// End-fixture diameter d, m.
+    pub end_diameter_m: f64,
+    /// Cone generator length L_z of each end, m (invariant, thesis 4.1).
+    pub cone_generator_m: f64,
+}
+
+/// Band width of the thesis PET braid, m (5.1.2).
+pub const PET_BAND_WIDTH_M: f64 = 0.96e-3;
+/// PET filament diameter, m (5.1.2).
+pub const PET_FILAMENT_M: f64 = 0.254e-3;
+
+/// Stretched jamming angle of the thesis braids by diameter (Table 4-2, computed values), rad.
+fn pet_jam_angle(d_o_m: f64) -> f64 {
+    // The D0.9 braid (13.5°) and the D1.9 braid (12°) are the two measured braids; every other
+    // diameter keeps the coverage of the D1.9 braid, as chapter 6 does for its design charts.
+    let deg = if (d_o_m - 0.009).abs() < 1.0e-3 {
+        13.5
+    } else {
+        12.0
+    };
+    deg * PI / 180.0
+}
+
+impl Muscle {
+    /// Validate and build a muscle description.
+    pub fn new(
+        braid: Braid,
+        bladder: Bladder,
+        end_diameter_m: f64,
+        cone_generator_m: f64,
+    ) -> Result<Self, ModelError> {
+        let m = Muscle {
+            braid,
+            bladder,
+            end_diameter_m,
+            cone_generator_m,
+        };
+        m.validate()?;
+        Ok(m)
+    }
+
+    /// The thesis preset: PET braid of original diameter `d_o_m` (at 20°) with `turns`
+    /// revolutions, end fixtures of diameter `end_m`, butyl bladder of diameter `bladder_m`.
+    pub fn doumit_pet(
+        turns: f64,
+        d_o_m: f64,
+        end_m: f64,
+        bladder_m: f64,
+    ) -> Result<Self, ModelError> {
+        positive("braid.turns", turns)?;
+        positive("d_o", d_o_m)?;
+        positive("end_diameter_m", end_m)?;
+        positive("bladder.diameter_m", bladder_m)?;
+        let fibre_length = PI * turns * d_o_m / THETA_O.sin();
+        let per_turn = fibre_length / turns;
+        let js = pet_jam_angle(d_o_m);
+        let nw = 2.0 * per_turn * js.sin() * js.cos();
+        let braid = Braid {
+            fibre_length_m: fibre_length,
+            turns,
+            band_count: nw / PET_BAND_WIDTH_M,
+            band_width_m: PET_BAND_WIDTH_M,
+            thickness_m: 2.0 * PET_FILAMENT_M,
+            fibre_modulus_pa: 3.0e9,
+            poisson_ratio: 0.40,
+            friction_static: 0.20,
+            friction_dynamic: 0.20,
+        };
+        let bladder = Bladder {
+            diameter_m: bladder_m,
+            thickness_m: 1.0e-3,
+            length_m: braid.original_length_m(),
+            law: StressLaw::thesis_butyl(),
+        };
+        let cone = default_cone_generator(&braid, end_m)?;
+        Muscle::new(braid, bladder, end_m, cone)
+    }
+
+    /// Check every field against its physical range.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        let b = &self.braid;
+        positive("braid.fibre_length_m", b.fibre_length_m)?;
+        positive("braid.turns", b.turns)?;
+        positive("braid.band_count", b.band_count)?;
+        positive("braid.band_width_m", b.band_width_m)?;
+        in_range("braid.thickness_m", b.thickness_m, 0.0, 0.1 * b.d90_m())?;
+        positive("braid.fibre_modulus_pa", b.fibre_modulus_pa)?;
+        in_range("braid.poisson_ratio", b.poisson_ratio, 0.0, 0.5)?;
+        in_range("braid.friction_static", b.friction_static, 0.0, 2.0)?;
+        in_range("braid.friction_dynamic", b.friction_dynamic, 0.0, 2.0)?;
+        let cover = b.band_count * b.band_width_m / (2.0 * b.fibre_per_turn_m());
+        if cover >= 0.5 {
+            return Err(ModelError::InvalidParameter {
+                name: "braid.band_count",
+                value: b.band_count,
+                expected: format!(
+                    "N·w/(2 L_y/n) < 0.5 so that the braid can move between its jamming angles (4-10); \
+                     here it is {cover:.3}"
+                ),
+            });
+        }
+        let bl = &self.bladder;
+        positive("bladder.diameter_m", bl.diameter_m)?;
+        in_range(
+            "bladder.thickness_m",
+            bl.thickness_m,
+            0.0,
+            0.25 * bl.diameter_m,
+        )?;
+        positive("bladder.length_m", bl.length_m)?;
+        positive("bladder.law.fit_max_strain", bl.law.fit_max_strain)?;
+        if bl.law.coefficients_kpa.iter().any(|c| !c.is_finite()) {
+            return Err(ModelError::InvalidParameter {
+                name: "bladder.law.coefficients_kpa",
+                value: f64::NAN,
+                expected: "finite coefficients".into(),
+            });
+        }
+        positive("end_diameter_m", self.end_diameter_m)?;
+        let d_max = super::geometry::max_diameter_m(b)?;
+        if self.end_diameter_m >= d_max {
+            return Err(ModelError::InvalidParameter {
+                name: "end_diameter_m",
+                value: self.end_diameter_m,
+                expected: format!(
+                    "less than the largest diameter the braid can reach, D_max = {:.2} cm (4-11)",
+                    d_max * 100.0
+                ),
+            });
+        }
+        positive("cone_generator_m", self.cone_generator_m)?;
+        Ok(())
+    }
+}
+
+/// The preset's cone generator: L_z = (D_max − d)/2, so that the end opens flat at jamming.
+pub fn default_cone_generator(braid: &Braid, end_m: f64) -> Result<f64, ModelError> {
+    let d_max = super::geometry::max_diameter_m(braid)?;
+    if end_m >= d_max {
+        return Err(ModelError::InvalidParameter {
+            name: "end_diameter_m",
+            value: end_m,
+            expected: format!(
+                "less than the largest diameter the braid can reach, D_max = {:.2} cm (4-11)",
+                d_max * 100.0
+            ),
+        });
+    }
+    Ok((d_max - end_m) / 2.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn preset_matches_the_thesis_braid() {
+        let m = Muscle::doumit_pet(2.0, 0.019, 0.013, 0.020).unwrap();
+        // L_y = π·2·1.9 cm / sin 20° = 34.9046 cm; L_o = 32.800 cm.
+        assert_relative_eq!(m.braid.fibre_length_m, 0.349_046, epsilon = 1e-6);
+        assert_relative_eq!(m.braid.original_length_m(), 0.327_996, epsilon = 1e-6);
+        assert_relative_eq!(m.braid.original_diameter_m(), 0.019, epsilon = 1e-12);
+        // N·w = 2·17.45 cm·sin12°cos12° = 7.10 cm → 74 bands of 0.96 mm.
+        assert_relative_eq!(m.braid.band_count, 73.94, epsilon = 0.01);
+    }
+
+    #[test]
+    fn stress_law_pins_the_thesis_polynomial() {
+        let law = StressLaw::thesis_butyl();
+        // Hand value at ε = 0.5: 270.8 − 1816.6 + 4724.5 − 5853 + 3293.75 − 204 − 3.5 = 412.0 kPa.
+        assert_relative_eq!(law.stress_pa(0.5), 411_953.1, epsilon = 1.0);
+        // ε = 1: 17331 − 58131 + 75592 − 46824 + 13175 − 408 − 3.5 = 731.5 kPa.
+        assert_relative_eq!(law.stress_pa(1.0), 731_500.0, epsilon = 1.0);
+        // Beyond the fit: tangent slope at 1 is 1169 kPa per unit strain.
+        assert_relative_eq!(
+            law.stress_pa(1.5),
+            731_500.0 + 0.5 * 1_169_000.0,
+            epsilon = 1.0
+        );
+        assert_eq!(law.stress_pa(-0.1), 0.0);
+        assert_eq!(law.stress_pa(0.01), 0.0); // the fit's toe is negative: floored
+    }
+
+    #[test]
+    fn invalid_fixture_is_an_error_not_a_panic() {
+        let err = Muscle::doumit_pet(2.0, 0.019, 0.06, 0.02).unwrap_err();
+        assert!(err.to_string().contains("end_diameter_m"), "{err}");
+        assert!(Muscle::doumit_pet(-1.0, 0.019, 0.013, 0.02).is_err());
+    }
+}

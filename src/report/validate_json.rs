@@ -1,0 +1,82 @@
+//! `--format json`: one object with the rows of each table and a per-model summary.
+//!
+//! `{"isometric": [{<input columns>, "predicted": {"<model>": N | null}, "errors": {...}}],
+//!   "concentric": [...], "summary": {"<model>": {...}}}`. Input cells that are numbers are
+//! written as numbers, empty cells as null; a model that cannot evaluate a row gets null and its
+//! reason under `errors`.
+
+use super::ValidationFormat;
+use crate::validate::{RowResult, Validation};
+use serde_json::{Map, Value, json};
+
+/// JSON renderer.
+pub struct JsonFormat;
+
+fn cell(text: &str) -> Value {
+    if text.is_empty() {
+        return Value::Null;
+    }
+    match text.parse::<f64>() {
+        Ok(x) if x.is_finite() => json!(x),
+        _ => Value::String(text.to_string()),
+    }
+}
+
+fn round(x: f64, digits: i32) -> f64 {
+    let k = 10f64.powi(digits);
+    (x * k).round() / k
+}
+
+fn rows(rows: &[RowResult], digits: i32) -> Value {
+    Value::Array(
+        rows.iter()
+            .map(|r| {
+                let mut o = Map::new();
+                for (k, t) in &r.row.cells {
+                    o.insert(k.clone(), cell(t));
+                }
+                let mut pred = Map::new();
+                let mut errs = Map::new();
+                for (id, p) in &r.predictions {
+                    match p {
+                        Ok(x) => pred.insert(id.to_string(), json!(round(*x, digits))),
+                        Err(e) => {
+                            errs.insert(id.to_string(), json!(e));
+                            pred.insert(id.to_string(), Value::Null)
+                        }
+                    };
+                }
+                o.insert("predicted".into(), Value::Object(pred));
+                if !errs.is_empty() {
+                    o.insert("errors".into(), Value::Object(errs));
+                }
+                Value::Object(o)
+            })
+            .collect(),
+    )
+}
+
+impl ValidationFormat for JsonFormat {
+    fn render(&self, v: &Validation) -> String {
+        let mut summary = Map::new();
+        for (id, s) in &v.summary {
+            let mut o = serde_json::to_value(s).expect("summary serialises");
+            if let Value::Object(m) = &mut o {
+                for val in m.values_mut() {
+                    if let Some(x) = val.as_f64().filter(|_| !val.is_u64()) {
+                        *val = json!(round(x, 3));
+                    }
+                }
+            }
+            summary.insert(id.to_string(), o);
+        }
+        let out = json!({
+            "isometric": rows(&v.isometric, 2),
+            "concentric": rows(&v.concentric, 3),
+            "summary": Value::Object(summary),
+        });
+        let mut s = serde_json::to_string_pretty(&out).expect("json serialises");
+        s.push('\n');
+        s
+    }
+}

@@ -1,0 +1,115 @@
+//! `--format table`: measured against every model per row, with errors, then the summary;
+//! in the spirit of the thesis's Table A-5.
+
+use super::{ValidationFormat, error_pct};
+use crate::validate::{RowResult, Validation};
+use std::fmt::Write;
+
+/// Text-table renderer.
+pub struct TableFormat;
+
+fn cell_of<'a>(r: &'a RowResult, name: &str) -> &'a str {
+    r.row
+        .cells
+        .iter()
+        .find(|(k, _)| k == name)
+        .map_or("", |(_, v)| v.as_str())
+}
+
+fn section(
+    out: &mut String,
+    title: &str,
+    rows: &[RowResult],
+    conds: &[(&str, &str)],
+    unit: &str,
+    digits: usize,
+) {
+    let Some(first) = rows.first() else { return };
+    let _ = writeln!(out, "{title}");
+    let mut head = format!("{:>4}  {:<22}", "row", "prototype");
+    for (label, _) in conds {
+        let _ = write!(head, " {label:>9}");
+    }
+    let _ = write!(head, " {:>10}", format!("meas. {unit}"));
+    for (id, _) in &first.predictions {
+        let _ = write!(head, " {:>21}", id.as_str());
+    }
+    let _ = writeln!(out, "{head}");
+    for r in rows {
+        let mut line = format!("{:>4}  {:<22}", r.row.row, r.prototype);
+        for (_, col) in conds {
+            let _ = write!(line, " {:>9}", cell_of(r, col));
+        }
+        let meas = r
+            .measured
+            .map(|m| format!("{m:.digits$}"))
+            .unwrap_or_else(|| "-".into());
+        let _ = write!(line, " {meas:>10}");
+        for (_, p) in &r.predictions {
+            let s = match p {
+                Ok(x) => match r.measured.and_then(|m| error_pct(*x, m)) {
+                    Some(e) => format!("{x:.digits$} ({e:+.0}%)"),
+                    None => format!("{x:.digits$}"),
+                },
+                Err(_) => "n/a".into(),
+            };
+            let _ = write!(line, " {s:>21}");
+        }
+        let _ = writeln!(out, "{line}");
+        for (id, p) in &r.predictions {
+            if let Err(e) = p {
+                let _ = writeln!(out, "      {id}: {e}");
+            }
+        }
+    }
+    let _ = writeln!(out);
+}
+
+fn opt(x: Option<f64>, digits: usize) -> String {
+    x.map_or_else(|| "-".into(), |x| format!("{x:.digits$}"))
+}
+
+impl ValidationFormat for TableFormat {
+    fn render(&self, v: &Validation) -> String {
+        let mut out = String::new();
+        if let Some(src) = &v.isometric_source {
+            let title = format!("Isometric force, N ({src})");
+            section(
+                &mut out,
+                &title,
+                &v.isometric,
+                &[("L cm", "length_cm"), ("P kPa", "pressure_kpa")],
+                "N",
+                1,
+            );
+        }
+        if let Some(src) = &v.concentric_source {
+            let title = format!("Contraction under a hanging mass, cm ({src})");
+            let conds = [
+                ("L0 cm", "deflated_length_cm"),
+                ("P kPa", "supply_kpa"),
+                ("m kg", "mass_kg"),
+            ];
+            section(&mut out, &title, &v.concentric, &conds, "cm", 2);
+        }
+        let _ = writeln!(out, "Summary");
+        let _ = writeln!(
+            out,
+            "{:<21} {:>9} {:>13} {:>16} {:>14} {:>7}",
+            "model", "iso MAPE%", "iso range%", "better than CH%", "conc. MAE cm", "failed"
+        );
+        for (id, s) in &v.summary {
+            let _ = writeln!(
+                out,
+                "{:<21} {:>9} {:>13} {:>16} {:>14} {:>7}",
+                id.as_str(),
+                opt(s.isometric_mape_pct, 1),
+                opt(s.isometric_range_pct, 1),
+                opt(s.isometric_better_than_chou_hannaford_pct, 0),
+                opt(s.concentric_mae_cm, 2),
+                s.failed_rows
+            );
+        }
+        out
+    }
+}

@@ -1,0 +1,315 @@
+//! `bpm validate`: every model next to measured data.
+//!
+//! Isometric rows (a muscle held at a length and inflated, Tables) are predicted as the
+//! force at that length and pressure with friction opposing the inflation
+//! ([`Motion::Contracting`]); concentric rows (a hanging mass, Tables) as the contraction
+//! from the measured deflated length to the static equilibrium
+//! ([`hanging_equilibrium`](crate::model::equilibrium::hanging_equilibrium)). Each row builds
+//! its muscle from the `doumit-pet` preset and the row's n, D_o, d and B: one parameter set for
+//! every row, nothing fitted.
+//!
+//! The summary gives, per model, the mean absolute percentage error of the isometric force, the
+//! mean absolute error normalised by the largest measured force of the same prototype (the
+//! normalisation of the thesis's NRMS), and the mean absolute contraction error in cm.
+
+use crate::data::{Column, Row, Table};
+use crate::model::equilibrium::hanging_equilibrium;
+use crate::model::{GaugePressure, ModelError, ModelId, Motion, Muscle};
+
+/// The isometric table columns (`n,d_o_cm,end_cm,pressure_kpa,length_cm[,max_force_n][,bladder_cm]`).
+pub const ISOMETRIC_COLUMNS: [Column; 7] = [
+    Column {
+        name: "n",
+        example: "2",
+        required: true,
+    },
+    Column {
+        name: "d_o_cm",
+        example: "1.9",
+        required: true,
+    },
+    Column {
+        name: "end_cm",
+        example: "1.3",
+        required: true,
+    },
+    Column {
+        name: "pressure_kpa",
+        example: "207",
+        required: true,
+    },
+    Column {
+        name: "length_cm",
+        example: "31.0",
+        required: true,
+    },
+    Column {
+        name: "max_force_n",
+        example: "561",
+        required: false,
+    },
+    Column {
+        name: "bladder_cm",
+        example: "2.0",
+        required: false,
+    },
+];
+
+/// The concentric table columns
+/// (`n,d_o_cm,end_cm,supply_kpa,mass_kg,bladder_cm,deflated_length_cm[,contraction_cm]`).
+pub const CONCENTRIC_COLUMNS: [Column; 8] = [
+    Column {
+        name: "n",
+        example: "2",
+        required: true,
+    },
+    Column {
+        name: "d_o_cm",
+        example: "1.9",
+        required: true,
+    },
+    Column {
+        name: "end_cm",
+        example: "1.3",
+        required: true,
+    },
+    Column {
+        name: "supply_kpa",
+        example: "207",
+        required: true,
+    },
+    Column {
+        name: "mass_kg",
+        example: "4.6",
+        required: true,
+    },
+    Column {
+        name: "bladder_cm",
+        example: "2.0",
+        required: true,
+    },
+    Column {
+        name: "deflated_length_cm",
+        example: "32.3",
+        required: true,
+    },
+    Column {
+        name: "contraction_cm",
+        example: "9.4",
+        required: false,
+    },
+];
+
+/// Bladder diameter of the thesis isometric prototypes, m: the isometric tables do not code it;
+/// every prototype of Tables built with the same braids used B2.0.
+pub const DEFAULT_BLADDER_M: f64 = 0.020;
+
+/// One model's prediction for one row: a value, or the reason it could not be evaluated.
+pub type Prediction = Result<f64, String>;
+
+/// One input row with its predictions.
+#[derive(Clone, Debug)]
+pub struct RowResult {
+    /// The parsed input row.
+    pub row: Row,
+    /// Prototype key (n, D_o, d, B) used for the per-prototype normalisation.
+    pub prototype: String,
+    /// Measured value (force in N, or contraction in cm), if given.
+    pub measured: Option<f64>,
+    /// Predictions by model, in the order asked for.
+    pub predictions: Vec<(ModelId, Prediction)>,
+}
+
+/// Per-model error figures. `None` where no row could be compared.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Summary {
+    /// Isometric rows compared (measured and predicted).
+    pub isometric_rows: usize,
+    /// Mean absolute percentage error of the isometric force, %.
+    pub isometric_mape_pct: Option<f64>,
+    /// Mean absolute error as % of the largest measured force of the same prototype.
+    pub isometric_range_pct: Option<f64>,
+    /// Share of compared rows on which this model's error is smaller than Chou–Hannaford's, %.
+    pub isometric_better_than_chou_hannaford_pct: Option<f64>,
+    /// Concentric rows compared.
+    pub concentric_rows: usize,
+    /// Mean absolute contraction error, cm.
+    pub concentric_mae_cm: Option<f64>,
+    /// Rows the model could not evaluate.
+    pub failed_rows: usize,
+}
+
+/// The whole validation.
+#[derive(Clone, Debug, Default)]
+pub struct Validation {
+    /// Source of the isometric rows.
+    pub isometric_source: Option<String>,
+    /// Isometric rows.
+    pub isometric: Vec<RowResult>,
+    /// Source of the concentric rows.
+    pub concentric_source: Option<String>,
+    /// Concentric rows.
+    pub concentric: Vec<RowResult>,
+    /// Summary per model, in the order asked for.
+    pub summary: Vec<(ModelId, Summary)>,
+}
+
+fn v(row: &Row, i: usize) -> f64 {
+    row.values[i].expect("required column checked by the parser")
+}
+
+fn prototype_key(n: f64, d_o_cm: f64, end_cm: f64, bladder_cm: f64) -> String {
+    format!("n{n}_D{d_o_cm}_E{end_cm}_B{bladder_cm}")
+}
+
+fn muscle(n: f64, d_o_cm: f64, end_cm: f64, bladder_m: f64) -> Result<Muscle, ModelError> {
+    Muscle::doumit_pet(n, d_o_cm / 100.0, end_cm / 100.0, bladder_m)
+}
+
+fn isometric_row(row: &Row, models: &[ModelId]) -> RowResult {
+    let (n, d_o, end, p_kpa, l_cm) = (v(row, 0), v(row, 1), v(row, 2), v(row, 3), v(row, 4));
+    let bladder = row.values[6].map_or(DEFAULT_BLADDER_M, |b| b / 100.0);
+    let m = muscle(n, d_o, end, bladder);
+    let predictions = models
+        .iter()
+        .map(|&id| {
+            let pred = m.as_ref().map_err(|e| e.to_string()).and_then(|m| {
+                id.model()
+                    .force_at_length(
+                        m,
+                        l_cm / 100.0,
+                        GaugePressure(p_kpa * 1e3),
+                        Motion::Contracting,
+                    )
+                    .map_err(|e| e.to_string())
+            });
+            (id, pred)
+        })
+        .collect();
+    RowResult {
+        row: row.clone(),
+        prototype: prototype_key(n, d_o, end, bladder * 100.0),
+        measured: row.values[5],
+        predictions,
+    }
+}
+
+fn concentric_row(row: &Row, models: &[ModelId]) -> RowResult {
+    let (n, d_o, end, p_kpa, mass, b_cm, l0_cm) = (
+        v(row, 0),
+        v(row, 1),
+        v(row, 2),
+        v(row, 3),
+        v(row, 4),
+        v(row, 5),
+        v(row, 6),
+    );
+    let m = muscle(n, d_o, end, b_cm / 100.0);
+    let predictions = models
+        .iter()
+        .map(|&id| {
+            let pred = m.as_ref().map_err(|e| e.to_string()).and_then(|m| {
+                hanging_equilibrium(
+                    id.model(),
+                    m,
+                    GaugePressure(p_kpa * 1e3),
+                    mass,
+                    l0_cm / 100.0,
+                )
+                .map(|e| e.contraction_m * 100.0)
+                .map_err(|e| e.to_string())
+            });
+            (id, pred)
+        })
+        .collect();
+    RowResult {
+        row: row.clone(),
+        prototype: prototype_key(n, d_o, end, b_cm),
+        measured: row.values[7],
+        predictions,
+    }
+}
+
+fn mean(xs: &[f64]) -> Option<f64> {
+    (!xs.is_empty()).then(|| xs.iter().sum::<f64>() / xs.len() as f64)
+}
+
+fn prediction(r: &RowResult, id: ModelId) -> Option<f64> {
+    r.predictions
+        .iter()
+        .find(|(m, _)| *m == id)
+        .and_then(|(_, p)| p.as_ref().ok().copied())
+}
+
+fn summarise(iso: &[RowResult], con: &[RowResult], id: ModelId) -> Summary {
+    let mut ape = Vec::new();
+    let mut range = Vec::new();
+    let mut better = Vec::new();
+    for r in iso {
+        let (Some(meas), Some(pred)) = (r.measured, prediction(r, id)) else {
+            continue;
+        };
+        let max = iso
+            .iter()
+            .filter(|o| o.prototype == r.prototype)
+            .filter_map(|o| o.measured)
+            .fold(0.0f64, f64::max);
+        let err = (pred - meas).abs();
+        if meas != 0.0 {
+            ape.push(err / meas.abs() * 100.0);
+        }
+        if max > 0.0 {
+            range.push(err / max * 100.0);
+        }
+        if let Some(ch) = prediction(r, ModelId::ChouHannaford) {
+            better.push(if err < (ch - meas).abs() { 100.0 } else { 0.0 });
+        }
+    }
+    let con_err: Vec<f64> = con
+        .iter()
+        .filter_map(|r| Some((prediction(r, id)? - r.measured?).abs()))
+        .collect();
+    let failed = iso
+        .iter()
+        .chain(con)
+        .filter(|r| r.predictions.iter().any(|(m, p)| *m == id && p.is_err()))
+        .count();
+    Summary {
+        isometric_rows: range.len(),
+        isometric_mape_pct: mean(&ape),
+        isometric_range_pct: mean(&range),
+        isometric_better_than_chou_hannaford_pct: if id == ModelId::ChouHannaford {
+            None
+        } else {
+            mean(&better)
+        },
+        concentric_rows: con_err.len(),
+        concentric_mae_cm: mean(&con_err),
+        failed_rows: failed,
+    }
+}
+
+/// Run `models` on the given tables (either may be absent).
+pub fn validate(
+    isometric: Option<&Table>,
+    concentric: Option<&Table>,
+    models: &[ModelId],
+) -> Validation {
+    let iso: Vec<RowResult> = isometric
+        .map(|t| t.rows.iter().map(|r| isometric_row(r, models)).collect())
+        .unwrap_or_default();
+    let con: Vec<RowResult> = concentric
+        .map(|t| t.rows.iter().map(|r| concentric_row(r, models)).collect())
+        .unwrap_or_default();
+    let summary = models
+        .iter()
+        .map(|&id| (id, summarise(&iso, &con, id)))
+        .collect();
+    Validation {
+        isometric_source: isometric.map(|t| t.source.clone()),
+        isometric: iso,
+        concentric_source: concentric.map(|t| t.source.clone()),
+        concentric: con,
+        summary,
+    }
+}
