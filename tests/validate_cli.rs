@@ -1,0 +1,165 @@
+//! `bpm validate` end to end: the acceptance figures on the shipped thesis data, and bad input.
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+use serde_json::Value;
+use std::io::Write;
+
+fn bpm() -> Command {
+    Command::cargo_bin("bpm").unwrap()
+}
+
+fn validate_json(args: &[&str]) -> Value {
+    let out = bpm().arg("validate").args(args).args(["--format", "json"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn temp_csv(name: &str, text: &str) -> (tempdir::Dir, std::path::PathBuf) {
+    let dir = tempdir::Dir::new(name);
+    let path = dir.path.join(format!("{name}.csv"));
+    std::fs::File::create(&path).unwrap().write_all(text.as_bytes()).unwrap();
+    (dir, path)
+}
+
+/// A tiny self-cleaning temporary directory (no extra dependency).
+mod tempdir {
+    pub struct Dir {
+        pub path: std::path::PathBuf,
+    }
+    impl Dir {
+        pub fn new(tag: &str) -> Dir {
+            let path = std::env::temp_dir().join(format!("bpm-test-{tag}-{}", std::process::id()));
+            std::fs::create_dir_all(&path).unwrap();
+            Dir { path }
+        }
+    }
+    impl Drop for Dir {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_dir_all(&self.path);
+        }
+    }
+}
+
+#[test]
+fn acceptance_figures_on_the_shipped_data() {
+    let v = validate_json(&[]);
+    let s = &v["summary"];
+    let fb = &s["force-based"];
+    let ch = &s["chou-hannaford"];
+    let f = |o: &Value, k: &str| o[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {o}"));
+    // Force-based model: isometric MAPE ≤ 15 %, prototype-normalised MAE ≤ 7 %, better than
+    // Chou–Hannaford on ≥ 85 % of rows, concentric MAE ≤ 0.8 cm.
+    assert!(f(fb, "isometric_mape_pct") <= 15.0, "{fb}");
+    assert!(f(fb, "isometric_range_pct") <= 7.0, "{fb}");
+    assert!(f(fb, "isometric_better_than_chou_hannaford_pct") >= 85.0, "{fb}");
+    assert!(f(fb, "concentric_mae_cm") <= 0.8, "{fb}");
+    // The reference model is as bad as the issue says (47 %, 18 %, about 2.5 cm).
+    assert!((f(ch, "isometric_mape_pct") - 47.0).abs() < 2.0, "{ch}");
+    assert!((f(ch, "isometric_range_pct") - 18.0).abs() < 1.5, "{ch}");
+    assert!(f(ch, "concentric_mae_cm") > 2.0, "{ch}");
+    assert_eq!(v["isometric"].as_array().unwrap().len(), 24);
+    assert_eq!(v["concentric"].as_array().unwrap().len(), 48);
+    // Rows keep their input columns and carry one prediction per model.
+    let row = &v["isometric"][0];
+    assert_eq!(row["length_cm"].as_f64(), Some(15.5));
+    assert_eq!(row["predicted"].as_object().unwrap().len(), 4);
+}
+
+#[test]
+fn table_and_csv_formats_run() {
+    bpm()
+        .arg("validate")
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("Summary").and(predicate::str::contains("force-based")));
+    let out = bpm().args(["validate", "--format", "csv", "--model", "force-based"]).output().unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.starts_with("table,row,prototype,measured,model,predicted,error_pct,reason\n"));
+    assert_eq!(text.lines().count(), 1 + 24 + 48);
+}
+
+#[test]
+fn files_without_measurements_only_predict() {
+    let (_d, iso) = temp_csv("predict", "n,d_o_cm,end_cm,pressure_kpa,length_cm\n2,1.9,1.3,207,30\n");
+    let v = validate_json(&["--isometric", iso.to_str().unwrap(), "--model", "force-based"]);
+    assert!(v["isometric"][0]["predicted"]["force-based"].as_f64().unwrap() > 100.0);
+    assert!(v["summary"]["force-based"]["isometric_mape_pct"].is_null());
+    assert_eq!(v["concentric"].as_array().unwrap().len(), 0);
+}
+
+#[test]
+fn impossible_rows_get_a_reason_and_the_others_still_run() {
+    let text = "n,d_o_cm,end_cm,pressure_kpa,length_cm,max_force_n\n\
+                2,1.9,1.3,207,30,400\n\
+                2,1.9,1.3,207,40,100\n\
+                2,1.9,9.0,207,30,100\n";
+    let (_d, iso) = temp_csv("impossible", text);
+    let v = validate_json(&["--isometric", iso.to_str().unwrap()]);
+    let rows = v["isometric"].as_array().unwrap();
+    assert!(rows[0]["predicted"]["force-based"].is_number());
+    // 40 cm is longer than the 34.9 cm of fibre.
+    assert!(rows[1]["predicted"]["force-based"].is_null());
+    let why = rows[1]["errors"]["force-based"].as_str().unwrap();
+    assert!(why.contains("reachable range"), "{why}");
+    // A 9 cm fixture is wider than the braid can open.
+    let why = rows[2]["errors"]["chou-hannaford"].as_str().unwrap();
+    assert!(why.contains("end_diameter_m") && why.contains("D_max"), "{why}");
+    assert_eq!(v["summary"]["force-based"]["failed_rows"], 2);
+}
+
+#[test]
+fn missing_column_is_exit_2_and_names_file_and_column() {
+    let (_d, iso) = temp_csv("missing", "n,d_o_cm,end_cm,length_cm\n2,1.9,1.3,30\n");
+    bpm()
+        .args(["validate", "--isometric", iso.to_str().unwrap()])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("missing.csv").and(predicate::str::contains("\"pressure_kpa\"")));
+}
+
+#[test]
+fn non_number_is_exit_2_and_names_row_and_column() {
+    let text = "n,d_o_cm,end_cm,supply_kpa,mass_kg,bladder_cm,deflated_length_cm\n\
+                2,1.9,1.3,207,4.6,2.0,32.3\n\
+                2,1.9,1.3,207,heavy,2.0,32.3\n";
+    let (_d, con) = temp_csv("nan", text);
+    bpm()
+        .args(["validate", "--concentric", con.to_str().unwrap()])
+        .assert()
+        .code(2)
+        .stderr(
+            predicate::str::contains("row 2")
+                .and(predicate::str::contains("\"mass_kg\""))
+                .and(predicate::str::contains("heavy")),
+        );
+}
+
+#[test]
+fn unreadable_file_and_unknown_model_are_exit_2() {
+    bpm()
+        .args(["validate", "--isometric", "/nonexistent/iso.csv"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("/nonexistent/iso.csv"));
+    bpm()
+        .args(["validate", "--model", "gaylord"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("valid models"));
+}
+
+#[test]
+fn jamming_angles_match_the_thesis_table() {
+    // Table 4-2 computed values, from the shipped copy.
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/jamming_angles.csv")).unwrap();
+    for line in text.lines().skip(1) {
+        let c: Vec<&str> = line.split(',').collect();
+        let (n, d_o): (f64, f64) = (c[1].parse().unwrap(), c[2].parse().unwrap());
+        let (rel, con): (f64, f64) = (c[3].parse().unwrap(), c[4].parse().unwrap());
+        let m = bpm_design::model::Muscle::doumit_pet(n, d_o / 100.0, 0.5 * d_o / 100.0, d_o / 100.0).unwrap();
+        let (js, jc) = bpm_design::model::geometry::jamming_angles(&m.braid).unwrap();
+        assert!((js.to_degrees() - rel).abs() <= 0.5, "{line}: {}", js.to_degrees());
+        assert!((jc.to_degrees() - con).abs() <= 0.5, "{line}: {}", jc.to_degrees());
+    }
+}
