@@ -33,7 +33,7 @@
 //! gives 13.2 % isometric error instead of 11.3 %.
 
 use super::bladder::bladder_state;
-use super::friction::{Contact, hertz_contact, static_friction_n};
+use super::friction::{Contact, hertz_contact};
 use super::geometry::{self, Shape};
 use super::{GaugePressure, ModelError, Muscle, check_pressure};
 use std::f64::consts::PI;
@@ -298,22 +298,10 @@ impl ForceBased {
 
     /// The model on a precomputed shape; `p_pa` gauge, Pa.
     pub fn breakdown(m: &Muscle, shape: Shape, p_pa: f64, motion: Motion) -> ForceBreakdown {
-        let t_f = m.braid.thickness_m;
-        let t_b = m.bladder.thickness_m;
-        let d = shape.diameter_m;
-        let d_p = d - t_f - 2.0 * t_b;
-        let d_b = d - t_f - t_b;
-        let bl = bladder_state(m, d, shape.length_m);
-        let (s, c) = shape.theta.sin_cos();
-        let hoop_line = p_pa * d_p / 2.0 - bl.hoop_stress_pa * t_b;
-        let hoop = PI * d * hoop_line * (c * c) / (s * s);
-        let longitudinal = p_pa * PI * d_p * d_p / 4.0 - bl.longitudinal_stress_pa * PI * d_b * t_b;
-        let contact = hertz_contact(m, &shape, p_pa);
-        let friction = static_friction_n(m, &contact, p_pa, longitudinal);
+        let prep = Self::prepare(m, shape);
+        let (hoop, longitudinal, friction) = prep.terms(p_pa);
         let force = hoop - longitudinal + motion.sign() * friction;
-        let d_pe = (m.end_diameter_m - t_f - 2.0 * t_b).max(0.0);
-        let proj = shape.theta_end.cos() * shape.beta.cos();
-        let fixture_tension = (force + p_pa * PI * d_pe * d_pe / 4.0) / (m.braid.band_count * proj);
+        let fixture_tension = (force + p_pa * prep.fixture_area_m2) / prep.fixture_projection;
         ForceBreakdown {
             shape,
             hoop_n: hoop,
@@ -321,8 +309,66 @@ impl ForceBased {
             friction_n: friction,
             force_n: force,
             fixture_tension_n: fixture_tension,
-            contact,
+            contact: hertz_contact(m, &shape, p_pa),
         }
+    }
+
+    /// Everything of the model at one shape that does not depend on the pressure, so that a sweep
+    /// over pressures evaluates each geometry once ([`Prepared::force`] is a few flops).
+    pub fn prepare(m: &Muscle, shape: Shape) -> Prepared {
+        let t_f = m.braid.thickness_m;
+        let t_b = m.bladder.thickness_m;
+        let d = shape.diameter_m;
+        let d_p = d - t_f - 2.0 * t_b;
+        let d_b = d - t_f - t_b;
+        let bl = bladder_state(m, d, shape.length_m);
+        let (s, c) = shape.theta.sin_cos();
+        let cot2 = (c * c) / (s * s);
+        let d_pe = (m.end_diameter_m - t_f - 2.0 * t_b).max(0.0);
+        Prepared {
+            hoop_per_pa: PI * d * cot2 * d_p / 2.0,
+            hoop_bladder_n: PI * d * cot2 * bl.hoop_stress_pa * t_b,
+            area_p_m2: PI * d_p * d_p / 4.0,
+            long_bladder_n: bl.longitudinal_stress_pa * PI * d_b * t_b,
+            // The Hertz width grows as √P (5-21, 5-22), so A_ff(P) = A_ff(1 Pa)·√P.
+            contact_area_per_sqrt_pa: hertz_contact(m, &shape, 1.0).area_m2,
+            mu_s: m.braid.friction_static,
+            fixture_area_m2: PI * d_pe * d_pe / 4.0,
+            fixture_projection: m.braid.band_count * shape.theta_end.cos() * shape.beta.cos(),
+        }
+    }
+}
+
+/// The pressure-independent part of the force-based model at one shape (see
+/// [`ForceBased::prepare`]). Forces in N, areas in m².
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Prepared {
+    hoop_per_pa: f64,
+    hoop_bladder_n: f64,
+    area_p_m2: f64,
+    long_bladder_n: f64,
+    contact_area_per_sqrt_pa: f64,
+    mu_s: f64,
+    fixture_area_m2: f64,
+    fixture_projection: f64,
+}
+
+impl Prepared {
+    /// (hoop N T_h cos θ, longitudinal F_l, friction f_s) at gauge pressure `p_pa`, N.
+    #[inline]
+    pub fn terms(&self, p_pa: f64) -> (f64, f64, f64) {
+        let hoop = self.hoop_per_pa * p_pa - self.hoop_bladder_n;
+        let longitudinal = p_pa * self.area_p_m2 - self.long_bladder_n;
+        let contact = self.contact_area_per_sqrt_pa * p_pa.max(0.0).sqrt();
+        let friction = self.mu_s * (p_pa * contact + longitudinal.max(0.0));
+        (hoop, longitudinal, friction)
+    }
+
+    /// Net muscle force at gauge pressure `p_pa` (Pa), N.
+    #[inline]
+    pub fn force(&self, p_pa: f64, motion: Motion) -> f64 {
+        let (hoop, longitudinal, friction) = self.terms(p_pa);
+        hoop - longitudinal + motion.sign() * friction
     }
 }
 

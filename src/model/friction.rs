@@ -19,7 +19,8 @@
 //! fibres through every crossing they ride over, and so presses the crossings together in
 //! proportion to it. Coulomb friction with the same μ_s on both normal loads gives
 //!
-//! f_s = μ_s (P A_ff + F_l).
+//! f_s = μ_s (P A_ff + F_l)   (evaluated in [`Prepared::terms`](super::force::Prepared::terms); only a
+//! tensile F_l presses the crossings).
 //!
 //! No constant is fitted: μ_s = 0.2 is the PET value of 5.1.2. On the shipped thesis data this law
 //! takes the force-based model's isometric error from 16 % (Hertz term alone) to 11 %, and the
@@ -63,17 +64,6 @@ pub fn hertz_contact(m: &Muscle, s: &Shape, p_pa: f64) -> Contact {
         width_m: width,
         area_m2: width * z * q,
     }
-}
-
-/// Static friction magnitude f_s = μ_s (P A_ff + F_l), N. `longitudinal_load_n` is the braid's
-/// longitudinal load F_l (only a tensile load presses the crossings).
-pub fn static_friction_n(
-    m: &Muscle,
-    contact: &Contact,
-    p_pa: f64,
-    longitudinal_load_n: f64,
-) -> f64 {
-    m.braid.friction_static * (p_pa * contact.area_m2 + longitudinal_load_n.max(0.0))
 }
 
 #[cfg(test)]
