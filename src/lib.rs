@@ -1,6 +1,10 @@
 pub mod cli;
 pub mod data;
+pub mod design;
 pub mod model;
+pub mod muscle_file;
 pub mod report;
+pub mod spec;
+pub mod sweep;
 pub mod units;
 pub mod validate;

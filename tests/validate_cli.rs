@@ -10,15 +10,27 @@ fn bpm() -> Command {
 }
 
 fn validate_json(args: &[&str]) -> Value {
-    let out = bpm().arg("validate").args(args).args(["--format", "json"]).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = bpm()
+        .arg("validate")
+        .args(args)
+        .args(["--format", "json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
 fn temp_csv(name: &str, text: &str) -> (tempdir::Dir, std::path::PathBuf) {
     let dir = tempdir::Dir::new(name);
     let path = dir.path.join(format!("{name}.csv"));
-    std::fs::File::create(&path).unwrap().write_all(text.as_bytes()).unwrap();
+    std::fs::File::create(&path)
+        .unwrap()
+        .write_all(text.as_bytes())
+        .unwrap();
     (dir, path)
 }
 
@@ -47,12 +59,18 @@ fn acceptance_figures_on_the_shipped_data() {
     let s = &v["summary"];
     let fb = &s["force-based"];
     let ch = &s["chou-hannaford"];
-    let f = |o: &Value, k: &str| o[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {o}"));
+    let f = |o: &Value, k: &str| {
+        o[k].as_f64()
+            .unwrap_or_else(|| panic!("{k} missing in {o}"))
+    };
     // Force-based model: isometric MAPE ≤ 15 %, prototype-normalised MAE ≤ 7 %, better than
     // Chou–Hannaford on ≥ 85 % of rows, concentric MAE ≤ 0.8 cm.
     assert!(f(fb, "isometric_mape_pct") <= 15.0, "{fb}");
     assert!(f(fb, "isometric_range_pct") <= 7.0, "{fb}");
-    assert!(f(fb, "isometric_better_than_chou_hannaford_pct") >= 85.0, "{fb}");
+    assert!(
+        f(fb, "isometric_better_than_chou_hannaford_pct") >= 85.0,
+        "{fb}"
+    );
     assert!(f(fb, "concentric_mae_cm") <= 0.8, "{fb}");
     // The reference model is as bad as the issue says (47 %, 18 %, about 2.5 cm).
     assert!((f(ch, "isometric_mape_pct") - 47.0).abs() < 2.0, "{ch}");
@@ -73,7 +91,10 @@ fn table_and_csv_formats_run() {
         .assert()
         .success()
         .stdout(predicate::str::contains("Summary").and(predicate::str::contains("force-based")));
-    let out = bpm().args(["validate", "--format", "csv", "--model", "force-based"]).output().unwrap();
+    let out = bpm()
+        .args(["validate", "--format", "csv", "--model", "force-based"])
+        .output()
+        .unwrap();
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.starts_with("table,row,prototype,measured,model,predicted,error_pct,reason\n"));
     assert_eq!(text.lines().count(), 1 + 24 + 48);
@@ -81,9 +102,22 @@ fn table_and_csv_formats_run() {
 
 #[test]
 fn files_without_measurements_only_predict() {
-    let (_d, iso) = temp_csv("predict", "n,d_o_cm,end_cm,pressure_kpa,length_cm\n2,1.9,1.3,207,30\n");
-    let v = validate_json(&["--isometric", iso.to_str().unwrap(), "--model", "force-based"]);
-    assert!(v["isometric"][0]["predicted"]["force-based"].as_f64().unwrap() > 100.0);
+    let (_d, iso) = temp_csv(
+        "predict",
+        "n,d_o_cm,end_cm,pressure_kpa,length_cm\n2,1.9,1.3,207,30\n",
+    );
+    let v = validate_json(&[
+        "--isometric",
+        iso.to_str().unwrap(),
+        "--model",
+        "force-based",
+    ]);
+    assert!(
+        v["isometric"][0]["predicted"]["force-based"]
+            .as_f64()
+            .unwrap()
+            > 100.0
+    );
     assert!(v["summary"]["force-based"]["isometric_mape_pct"].is_null());
     assert_eq!(v["concentric"].as_array().unwrap().len(), 0);
 }
@@ -104,7 +138,10 @@ fn impossible_rows_get_a_reason_and_the_others_still_run() {
     assert!(why.contains("reachable range"), "{why}");
     // A 9 cm fixture is wider than the braid can open.
     let why = rows[2]["errors"]["chou-hannaford"].as_str().unwrap();
-    assert!(why.contains("end_diameter_m") && why.contains("D_max"), "{why}");
+    assert!(
+        why.contains("end_diameter_m") && why.contains("D_max"),
+        "{why}"
+    );
     assert_eq!(v["summary"]["force-based"]["failed_rows"], 2);
 }
 
@@ -115,7 +152,10 @@ fn missing_column_is_exit_2_and_names_file_and_column() {
         .args(["validate", "--isometric", iso.to_str().unwrap()])
         .assert()
         .code(2)
-        .stderr(predicate::str::contains("missing.csv").and(predicate::str::contains("\"pressure_kpa\"")));
+        .stderr(
+            predicate::str::contains("missing.csv")
+                .and(predicate::str::contains("\"pressure_kpa\"")),
+        );
 }
 
 #[test]
@@ -152,14 +192,28 @@ fn unreadable_file_and_unknown_model_are_exit_2() {
 #[test]
 fn jamming_angles_match_the_thesis_table() {
     // Table 4-2 computed values, from the shipped copy.
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/jamming_angles.csv")).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/jamming_angles.csv"
+    ))
+    .unwrap();
     for line in text.lines().skip(1) {
         let c: Vec<&str> = line.split(',').collect();
         let (n, d_o): (f64, f64) = (c[1].parse().unwrap(), c[2].parse().unwrap());
         let (rel, con): (f64, f64) = (c[3].parse().unwrap(), c[4].parse().unwrap());
-        let m = bpm_design::model::Muscle::doumit_pet(n, d_o / 100.0, 0.5 * d_o / 100.0, d_o / 100.0).unwrap();
+        let m =
+            bpm_design::model::Muscle::doumit_pet(n, d_o / 100.0, 0.5 * d_o / 100.0, d_o / 100.0)
+                .unwrap();
         let (js, jc) = bpm_design::model::geometry::jamming_angles(&m.braid).unwrap();
-        assert!((js.to_degrees() - rel).abs() <= 0.5, "{line}: {}", js.to_degrees());
-        assert!((jc.to_degrees() - con).abs() <= 0.5, "{line}: {}", jc.to_degrees());
+        assert!(
+            (js.to_degrees() - rel).abs() <= 0.5,
+            "{line}: {}",
+            js.to_degrees()
+        );
+        assert!(
+            (jc.to_degrees() - con).abs() <= 0.5,
+            "{line}: {}",
+            jc.to_degrees()
+        );
     }
 }

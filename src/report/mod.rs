@@ -3,6 +3,9 @@
 //! A format turns a finished result into text; it never computes anything itself, so every
 //! format shows the same numbers and each can be snapshot-tested on its own.
 
+pub mod design_csv;
+pub mod design_json;
+pub mod design_md;
 pub mod validate_csv;
 pub mod validate_json;
 pub mod validate_table;

@@ -1,0 +1,67 @@
+//! `summary.json` of a design run, and the JSON form of a candidate (display units).
+
+use crate::spec::DesignSpec;
+use crate::sweep::{Candidate, SweepState};
+use serde_json::{Value, json};
+
+fn r(x: f64, digits: i32) -> f64 {
+    let k = 10f64.powi(digits);
+    (x * k).round() / k
+}
+
+fn opt(x: Option<f64>, scale: f64, digits: i32) -> Value {
+    x.map_or(Value::Null, |v| json!(r(v * scale, digits)))
+}
+
+/// A candidate as a JSON object in the units of `candidates.csv`.
+pub fn candidate(c: &Candidate) -> Value {
+    json!({
+        "d_o_cm": r(c.d_o_m * 100.0, 4),
+        "n": c.turns,
+        "pressure_kpa": r(c.pressure_pa / 1e3, 2),
+        "fixture_ratio": r(c.fixture_ratio, 4),
+        "end_diameter_cm": r(c.end_diameter_m * 100.0, 4),
+        "rest_length_cm": r(c.rest_length_m * 100.0, 3),
+        "contracted_length_cm": opt(c.contracted_length_m, 100.0, 3),
+        "operating_length_cm": opt(c.operating_length_m, 100.0, 3),
+        "stroke_cm": opt(c.stroke_m, 100.0, 3),
+        "force_n": r(c.force_n, 2),
+        "force_min_n": opt(c.force_min_n, 1.0, 2),
+        "force_max_n": opt(c.force_max_n, 1.0, 2),
+        "stiffness_kn_per_m": opt(c.stiffness_n_per_m, 1e-3, 4),
+        "operating_pressure_kpa": opt(c.operating_pressure_pa, 1e-3, 2),
+        "max_diameter_cm": r(c.max_diameter_m * 100.0, 4),
+        "air_per_stroke_l": r(c.air_m3 * 1e3, 5),
+        "force_margin_pct": r(c.force_margin * 100.0, 2),
+        "score": c.score,
+    })
+}
+
+/// Run facts that differ between runs (and are the only such values in the outputs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunInfo {
+    /// Wall time of the sweep, s.
+    pub elapsed_s: f64,
+    /// Worker threads.
+    pub threads: usize,
+}
+
+/// `summary.json`.
+pub fn summary(spec: &DesignSpec, st: &SweepState, info: RunInfo, nearest: Option<&str>) -> String {
+    let v = json!({
+        "spec": spec.name,
+        "mode": spec.mode.name(),
+        "objective": spec.objective.name(),
+        "grid_candidates": spec.grid.candidates(),
+        "candidates_evaluated": st.evaluated,
+        "invalid_geometry": st.invalid,
+        "feasible": st.feasible,
+        "elapsed_s": r(info.elapsed_s, 3),
+        "threads": info.threads,
+        "best": st.top.items.first().map_or(Value::Null, candidate),
+        "nearest_miss": nearest.map_or(Value::Null, |s| json!(s)),
+    });
+    let mut s = serde_json::to_string_pretty(&v).expect("json serialises");
+    s.push('\n');
+    s
+}

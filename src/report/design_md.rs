@@ -1,0 +1,371 @@
+//! `report.md`: the spec, the best candidates and why they win, and what fell short.
+
+use crate::model::stiffness::stiffness_cylindrical;
+use crate::model::{GaugePressure, geometry};
+use crate::spec::{Criterion, DesignSpec, Mode, Objective};
+use crate::sweep::{Candidate, MISS_KINDS, SweepState};
+use crate::units::{Dimension, format_si};
+use std::fmt::Write;
+
+fn q(x: f64, d: Dimension) -> String {
+    if x.is_finite() {
+        format_si(x, d)
+    } else {
+        "none".into()
+    }
+}
+
+fn axis(v: &[f64], d: Option<Dimension>) -> String {
+    let f = |x: f64| d.map_or_else(|| format!("{x}"), |d| q(x, d));
+    match v {
+        [one] => f(*one),
+        _ => format!("{} … {} ({} values)", f(v[0]), f(v[v.len() - 1]), v.len()),
+    }
+}
+
+fn design_vars(c: &Candidate) -> String {
+    format!(
+        "n = {}, D_o = {}, d = {} (d/D_o = {:.2}), p = {}",
+        c.turns,
+        q(c.d_o_m, Dimension::Length),
+        q(c.end_diameter_m, Dimension::Length),
+        c.fixture_ratio,
+        q(c.pressure_pa, Dimension::Pressure)
+    )
+}
+
+fn metric(c: &Candidate, o: &Objective) -> String {
+    match o {
+        Objective::AirPerStroke => format!("{:.3} L of free air per stroke", c.air_m3 * 1e3),
+        Objective::Pressure => format!("a pressure of {}", q(c.pressure_pa, Dimension::Pressure)),
+        Objective::Length => format!("a rest length of {}", q(c.rest_length_m, Dimension::Length)),
+        Objective::Diameter => format!(
+            "a largest diameter of {}",
+            q(c.max_diameter_m, Dimension::Length)
+        ),
+        Objective::Margin => format!("a margin of {:+.1} %", c.margin * 100.0),
+        Objective::Weights(_) => format!("a weighted score of {:.4}", c.score),
+    }
+}
+
+/// The one-sentence verdict when nothing is feasible.
+pub fn nearest_sentence(
+    spec: &DesignSpec,
+    st: &SweepState,
+    achievable: Option<f64>,
+) -> Option<String> {
+    if st.feasible > 0 {
+        return None;
+    }
+    let Some(c) = st.misses.items.first() else {
+        return Some("no candidate has a valid geometry; check the sweep ranges".into());
+    };
+    let lim = &spec.limits;
+    let below = if lim.max_pressure_pa.is_finite() {
+        format!(" below {}", q(lim.max_pressure_pa, Dimension::Pressure))
+    } else {
+        String::new()
+    };
+    let m = &c.misses;
+    let who = format!(
+        "n = {}, D_o = {}, d/D_o = {:.2} at {}",
+        c.turns,
+        q(c.d_o_m, Dimension::Length),
+        c.fixture_ratio,
+        q(c.pressure_pa, Dimension::Pressure)
+    );
+    let f_req = spec.mode.force_n();
+    Some(match spec.mode {
+        Mode::Concentric { stroke_m, .. }
+            if m.stroke_m > 0.0 || (m.force_n > 0.0 && achievable.is_some()) =>
+        {
+            let got = achievable.or(c.stroke_m).unwrap_or(0.0);
+            format!(
+                "no candidate reaches {} with {}{below}; the closest reaches {} with {who}",
+                q(stroke_m, Dimension::Length),
+                q(f_req, Dimension::Force),
+                q(got, Dimension::Length)
+            )
+        }
+        _ if m.force_n > 0.0 => format!(
+            "no candidate gives {}{below}; the closest gives {} with {who}",
+            q(f_req, Dimension::Force),
+            q(c.force_n, Dimension::Force)
+        ),
+        Mode::Isometric {
+            stiffness_n_per_m, ..
+        } if m.stiffness_n_per_m > 0.0 => format!(
+            "no candidate has a stiffness of {} with {}{below}; the closest has {} with {who}",
+            q(stiffness_n_per_m, Dimension::Stiffness),
+            q(f_req, Dimension::Force),
+            q(c.stiffness_n_per_m.unwrap_or(0.0), Dimension::Stiffness)
+        ),
+        _ => format!(
+            "no candidate meets the limits; the closest is {who}, {}",
+            misses_text(c)
+        ),
+    })
+}
+
+fn misses_text(c: &Candidate) -> String {
+    let m = &c.misses;
+    let mut parts = Vec::new();
+    if m.force_n > 0.0 {
+        parts.push(format!("force short by {}", q(m.force_n, Dimension::Force)));
+    }
+    if m.stroke_m > 0.0 {
+        parts.push(format!(
+            "stroke short by {}",
+            q(m.stroke_m, Dimension::Length)
+        ));
+    }
+    if m.stiffness_n_per_m > 0.0 {
+        parts.push(format!(
+            "stiffness off by {} beyond the tolerance",
+            q(m.stiffness_n_per_m, Dimension::Stiffness)
+        ));
+    }
+    if m.pressure_pa > 0.0 {
+        parts.push(format!(
+            "pressure over the limit by {}",
+            q(m.pressure_pa, Dimension::Pressure)
+        ));
+    }
+    if m.length_m > 0.0 {
+        parts.push(format!(
+            "length over the limit by {}",
+            q(m.length_m, Dimension::Length)
+        ));
+    }
+    if m.diameter_m > 0.0 {
+        parts.push(format!(
+            "diameter over the limit by {}",
+            q(m.diameter_m, Dimension::Length)
+        ));
+    }
+    parts.join(", ")
+}
+
+fn requirement(spec: &DesignSpec) -> String {
+    match spec.mode {
+        Mode::Concentric { force_n, stroke_m } => {
+            let crit = match spec.criterion {
+                Criterion::Thesis => {
+                    "thesis criterion: force at θ = 30°, stroke from 20° to 40° (6.1)".to_string()
+                }
+                Criterion::FullStroke { rest_angle } => format!(
+                    "full stroke from a rest angle of {:.1}°",
+                    rest_angle.to_degrees()
+                ),
+            };
+            format!(
+                "pull {} over {} ({crit})",
+                q(force_n, Dimension::Force),
+                q(stroke_m, Dimension::Length)
+            )
+        }
+        Mode::Isometric {
+            force_n,
+            stiffness_n_per_m,
+            tolerance,
+        } => format!(
+            "hold {} with a stiffness of {} ± {:.0} %, charged at 35° and sealed (n_g = {}) (6.2)",
+            q(force_n, Dimension::Force),
+            q(stiffness_n_per_m, Dimension::Stiffness),
+            tolerance * 100.0,
+            spec.polytropic_index
+        ),
+    }
+}
+
+fn thesis_physics_note(spec: &DesignSpec, c: &Candidate, out: &mut String) {
+    let (Mode::Isometric { .. }, Some(l), Some(p), Some(k)) = (
+        &spec.mode,
+        c.operating_length_m,
+        c.operating_pressure_pa,
+        c.stiffness_n_per_m,
+    ) else {
+        return;
+    };
+    let Ok(m) = spec.family.build(c.turns, c.d_o_m, c.end_diameter_m) else {
+        return;
+    };
+    let Ok(theta) = geometry::frustum_angle_at_length(&m, l) else {
+        return;
+    };
+    let n_g = spec.polytropic_index;
+    let Ok(ours) = stiffness_cylindrical(&m, theta, GaugePressure(p), n_g) else {
+        return;
+    };
+    // The thesis's reading of (5-45): gauge pressure in the gas term too.
+    let b = &m.braid;
+    let lc = geometry::cylindrical_length_m(b, theta);
+    let kk = 4.0 * std::f64::consts::PI * b.turns * b.turns;
+    let v = (b.fibre_length_m.powi(2) - lc * lc) * lc / kk;
+    let dv = (b.fibre_length_m.powi(2) - 3.0 * lc * lc) / kk;
+    let thesis =
+        n_g * p / v * dv * dv + 3.0 * p * lc / (2.0 * std::f64::consts::PI * b.turns * b.turns);
+    let _ = writeln!(out, "## Where this physics differs from the thesis\n");
+    let _ = writeln!(
+        out,
+        "At the best candidate's operating point ({} gauge), the cylindrical stiffness (5-45) is {} with the absolute \
+         pressure in the gas term (this tool) and {} with gauge pressure as the thesis appears to use it ({:+.0} %). \
+         The full model (frustum ends, bladder, friction, dF/dL at constant gas mass) gives {}; the design is judged on the full model.\n",
+        q(p, Dimension::Pressure),
+        q(ours, Dimension::Stiffness),
+        q(thesis, Dimension::Stiffness),
+        (thesis - ours) / ours * 100.0,
+        q(k, Dimension::Stiffness)
+    );
+}
+
+/// `report.md`.
+pub fn render(spec: &DesignSpec, st: &SweepState, nearest: Option<&str>) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "# Design report: {}\n", spec.name);
+    let _ = writeln!(out, "- Mode: {} — {}", spec.mode.name(), requirement(spec));
+    let lim = &spec.limits;
+    let _ = writeln!(
+        out,
+        "- Limits: pressure {}, length {}, diameter {}",
+        q(lim.max_pressure_pa, Dimension::Pressure),
+        q(lim.max_length_m, Dimension::Length),
+        q(lim.max_diameter_m, Dimension::Length)
+    );
+    let _ = writeln!(
+        out,
+        "- Muscle family: {} (force-based model)",
+        spec.family.source
+    );
+    let _ = writeln!(
+        out,
+        "- Ranking: {} (lower first; ties by force margin)\n",
+        spec.objective.name()
+    );
+    let g = &spec.grid;
+    let _ = writeln!(out, "## Sweep\n");
+    let _ = writeln!(out, "| axis | values |\n|---|---|");
+    let _ = writeln!(out, "| D_o | {} |", axis(&g.d_o_m, Some(Dimension::Length)));
+    let _ = writeln!(out, "| n | {} |", axis(&g.turns, None));
+    let pname = if matches!(spec.mode, Mode::Isometric { .. }) {
+        "charge pressure"
+    } else {
+        "pressure"
+    };
+    let _ = writeln!(
+        out,
+        "| {pname} | {} |",
+        axis(&g.pressure_pa, Some(Dimension::Pressure))
+    );
+    let _ = writeln!(out, "| d / D_o | {} |", axis(&g.fixture_ratio, None));
+    if let Mode::Isometric { .. } = spec.mode {
+        let _ = writeln!(
+            out,
+            "| operating angle | {} |",
+            axis(&g.operating_angle, Some(Dimension::Angle))
+        );
+    }
+    let _ = writeln!(
+        out,
+        "\n{} candidates: {} evaluated, {} with impossible geometry, **{} feasible**.\n",
+        g.candidates(),
+        st.evaluated,
+        st.invalid,
+        st.feasible
+    );
+    if let Some((_, why)) = &st.invalid_reason {
+        let _ = writeln!(out, "Impossible geometry, for example: {why}.\n");
+    }
+    if let Some(s) = nearest {
+        let _ = writeln!(out, "**No feasible design:** {s}.\n");
+    }
+    if let Some(best) = st.top.items.first() {
+        let _ = writeln!(out, "## Best candidates\n");
+        let _ = writeln!(
+            out,
+            "| rank | n | D_o | d | p | rest L | stroke / op. L | force | margin | air/stroke | score |\n|---|---|---|---|---|---|---|---|---|---|---|"
+        );
+        for (i, c) in st.top.items.iter().take(10).enumerate() {
+            let sl = c
+                .stroke_m
+                .or(c.operating_length_m)
+                .map_or("".into(), |x| q(x, Dimension::Length));
+            let _ = writeln!(
+                out,
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {:+.1} % | {:.3} L | {:.4e} |",
+                i + 1,
+                c.turns,
+                q(c.d_o_m, Dimension::Length),
+                q(c.end_diameter_m, Dimension::Length),
+                q(c.pressure_pa, Dimension::Pressure),
+                q(c.rest_length_m, Dimension::Length),
+                sl,
+                q(c.force_n, Dimension::Force),
+                c.force_margin * 100.0,
+                c.air_m3 * 1e3,
+                c.score
+            );
+        }
+        let _ = writeln!(out, "\n### Why rank 1\n");
+        let _ = write!(
+            out,
+            "{}: it has {} — the best of the {} feasible candidates",
+            design_vars(best),
+            metric(best, &spec.objective),
+            st.feasible
+        );
+        if let Some(second) = st.top.items.get(1) {
+            let _ = write!(out, " (rank 2 has {})", metric(second, &spec.objective));
+        }
+        let _ = writeln!(out, ".");
+        match spec.mode {
+            Mode::Concentric { .. } => {
+                let _ = writeln!(
+                    out,
+                    "It gives {} (from {} at rest to {} at the end of the stroke), {:+.1} % over the requirement, over a stroke of {}, \
+                     at most {} wide.\n",
+                    q(best.force_n, Dimension::Force),
+                    q(best.force_max_n.unwrap_or(f64::NAN), Dimension::Force),
+                    q(best.force_min_n.unwrap_or(f64::NAN), Dimension::Force),
+                    best.force_margin * 100.0,
+                    q(best.stroke_m.unwrap_or(0.0), Dimension::Length),
+                    q(best.max_diameter_m, Dimension::Length)
+                );
+            }
+            Mode::Isometric { .. } => {
+                let _ = writeln!(
+                    out,
+                    "At an operating length of {} the sealed muscle gives {} with a stiffness of {} at {} gauge; charged at {} long.\n",
+                    q(best.operating_length_m.unwrap_or(0.0), Dimension::Length),
+                    q(best.force_n, Dimension::Force),
+                    q(best.stiffness_n_per_m.unwrap_or(0.0), Dimension::Stiffness),
+                    q(
+                        best.operating_pressure_pa.unwrap_or(0.0),
+                        Dimension::Pressure
+                    ),
+                    q(best.rest_length_m, Dimension::Length)
+                );
+            }
+        }
+        thesis_physics_note(spec, best, &mut out);
+    }
+    let _ = writeln!(out, "## What fell short\n");
+    let infeasible = st.evaluated - st.feasible;
+    let _ = writeln!(
+        out,
+        "{infeasible} evaluated candidates miss at least one requirement or limit:\n"
+    );
+    for (k, n) in MISS_KINDS.iter().zip(st.miss_counts) {
+        if n > 0 {
+            let _ = writeln!(out, "- {n} miss the {k}");
+        }
+    }
+    if !st.misses.items.is_empty() {
+        let _ = writeln!(out, "\nNearest misses:\n");
+        for c in &st.misses.items {
+            let _ = writeln!(out, "- {}: {}", design_vars(c), misses_text(c));
+        }
+    }
+    let _ = writeln!(out, "\n## Spec\n\n```toml\n{}\n```", spec.text.trim_end());
+    out
+}

@@ -1,0 +1,778 @@
+//! Requirement specs: the TOML a designer writes, validated into a typed [`DesignSpec`].
+//!
+//! Parsing happens in two steps, as ripgrep does with its flags: serde reads the raw TOML
+//! (structure, unknown keys, types), then [`validate`] turns every value with a unit into SI and
+//! checks ranges and mode-specific keys. Every error carries the file, line and column of the
+//! offending value and an example of a right one; unknown keys suggest the nearest valid key.
+//!
+//! Pressures in specs are gauge (what a regulator shows). Every dimensional value is a string with
+//! its unit ("7 cm", "225 N", "200 kPa"); a bare number for a dimensional key is an error.
+
+mod raw;
+
+use crate::model::force::Motion;
+use crate::model::muscle::THETA_O;
+use crate::model::{ModelError, Muscle};
+use crate::units::{Dimension, parse_quantity};
+use std::path::Path;
+use thiserror::Error;
+use toml::Spanned;
+
+pub use raw::RawSpec;
+
+/// A spec error: where it is, what is wrong, and what would be right.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[error("{file}:{line}:{column}: {message}")]
+pub struct SpecError {
+    /// Spec file name (or "built-in").
+    pub file: String,
+    /// 1-based line of the offending value (0 when unknown).
+    pub line: usize,
+    /// 1-based column.
+    pub column: usize,
+    /// What was wrong, with the key and an example.
+    pub message: String,
+}
+
+/// What the muscle must do.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Mode {
+    /// Pull `force_n` over a stroke of `stroke_m` (thesis 6.1).
+    Concentric {
+        /// Required force, N.
+        force_n: f64,
+        /// Required contraction, m.
+        stroke_m: f64,
+    },
+    /// Hold `force_n` with stiffness `stiffness_n_per_m` ± `tolerance` after being charged and
+    /// sealed (thesis 6.2).
+    Isometric {
+        /// Required force, N.
+        force_n: f64,
+        /// Required stiffness, N/m.
+        stiffness_n_per_m: f64,
+        /// Allowed relative deviation of the stiffness (0.1 = ±10 %).
+        tolerance: f64,
+    },
+}
+
+impl Mode {
+    /// `"concentric"` or `"isometric"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Mode::Concentric { .. } => "concentric",
+            Mode::Isometric { .. } => "isometric",
+        }
+    }
+    /// Required force, N.
+    pub fn force_n(&self) -> f64 {
+        match self {
+            Mode::Concentric { force_n, .. } | Mode::Isometric { force_n, .. } => *force_n,
+        }
+    }
+}
+
+/// How the stroke and the force of a concentric candidate are judged.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Criterion {
+    /// Thesis chapter 6: force at θ = 30°, stroke from 20° to 40°.
+    Thesis,
+    /// The required force over the whole stroke, starting from the rest angle (rad).
+    FullStroke {
+        /// Braid angle at rest, rad.
+        rest_angle: f64,
+    },
+}
+
+/// Thesis 6.1 angles (rad): rest, force and contracted.
+pub const THESIS_ANGLES: (f64, f64, f64) = (
+    20.0 * std::f64::consts::PI / 180.0,
+    30.0 * std::f64::consts::PI / 180.0,
+    40.0 * std::f64::consts::PI / 180.0,
+);
+
+/// The isometric design's charge angle, rad (thesis 6.2: charged at 35°, then sealed).
+pub const CHARGE_ANGLE: f64 = 35.0 * std::f64::consts::PI / 180.0;
+
+/// The ranking objective; lower scores rank first.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Objective {
+    /// Free air used per stroke (concentric).
+    AirPerStroke,
+    /// Operating (charge) pressure.
+    Pressure,
+    /// Rest length.
+    Length,
+    /// Largest diameter.
+    Diameter,
+    /// Smallest relative margin over the requirements, maximised.
+    Margin,
+    /// Weighted sum of the metrics divided by their scales (see `sweep::rank`).
+    Weights(Vec<(Objective, f64)>),
+}
+
+impl Objective {
+    /// Name as written in a spec.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Objective::AirPerStroke => "air_per_stroke",
+            Objective::Pressure => "pressure",
+            Objective::Length => "length",
+            Objective::Diameter => "diameter",
+            Objective::Margin => "margin",
+            Objective::Weights(_) => "weights",
+        }
+    }
+    const SIMPLE: [&'static str; 5] =
+        ["air_per_stroke", "pressure", "length", "diameter", "margin"];
+    fn parse(s: &str) -> Option<Objective> {
+        Some(match s {
+            "air_per_stroke" => Objective::AirPerStroke,
+            "pressure" => Objective::Pressure,
+            "length" => Objective::Length,
+            "diameter" => Objective::Diameter,
+            "margin" => Objective::Margin,
+            _ => return None,
+        })
+    }
+}
+
+/// Design limits. Pressure gauge, Pa; lengths m.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// Largest allowed gauge pressure, Pa (infinite when not set).
+    pub max_pressure_pa: f64,
+    /// Largest allowed rest length, m (infinite when not set).
+    pub max_length_m: f64,
+    /// Largest allowed muscle diameter, m (infinite when not set).
+    pub max_diameter_m: f64,
+}
+
+/// The sweep axes, in SI. Every axis has at least one value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Grid {
+    /// Original braid diameters D_o, m.
+    pub d_o_m: Vec<f64>,
+    /// Fibre turns n.
+    pub turns: Vec<f64>,
+    /// Gauge pressures (the charge pressure in isometric mode), Pa.
+    pub pressure_pa: Vec<f64>,
+    /// End-fixture ratios d / D_o.
+    pub fixture_ratio: Vec<f64>,
+    /// Operating braid angles of the isometric mode, rad (a single unused value otherwise).
+    pub operating_angle: Vec<f64>,
+}
+
+impl Grid {
+    /// Number of geometry cells (n × D_o × fixture ratio).
+    pub fn cells(&self) -> u64 {
+        (self.turns.len() * self.d_o_m.len() * self.fixture_ratio.len()) as u64
+    }
+    /// Number of candidate designs (cells × pressures).
+    pub fn candidates(&self) -> u64 {
+        self.cells() * self.pressure_pa.len() as u64
+    }
+    /// (turns, D_o, ratio) of cell `c`; cells run n slowest, ratio fastest.
+    pub fn cell(&self, c: u64) -> (f64, f64, f64) {
+        let nr = self.fixture_ratio.len() as u64;
+        let nd = self.d_o_m.len() as u64;
+        let r = (c % nr) as usize;
+        let d = ((c / nr) % nd) as usize;
+        let n = (c / (nr * nd)) as usize;
+        (self.turns[n], self.d_o_m[d], self.fixture_ratio[r])
+    }
+}
+
+/// The braid and bladder family a sweep builds its candidates from: a template muscle whose
+/// materials, braid coverage N w / (L_y / n), wall thicknesses and bladder-to-braid diameter ratio
+/// carry over to every (n, D_o, d).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MuscleFamily {
+    /// Where it came from ("doumit-pet" or a file).
+    pub source: String,
+    template: Muscle,
+}
+
+impl MuscleFamily {
+    /// The thesis PET braid with a bladder that matches the braid (B = D_o, thesis 3.3.5).
+    pub fn doumit_pet() -> MuscleFamily {
+        MuscleFamily {
+            source: "doumit-pet".into(),
+            template: Muscle::doumit_pet(1.0, 0.019, 0.013, 0.019).expect("preset is valid"),
+        }
+    }
+
+    /// A family from any muscle description.
+    pub fn from_muscle(source: String, template: Muscle) -> MuscleFamily {
+        MuscleFamily { source, template }
+    }
+
+    /// The candidate with `turns` revolutions, original diameter `d_o_m` and fixture `end_m`.
+    pub fn build(&self, turns: f64, d_o_m: f64, end_m: f64) -> Result<Muscle, ModelError> {
+        let t = &self.template;
+        let coverage = t.braid.band_count * t.braid.band_width_m / t.braid.fibre_per_turn_m();
+        let mut braid = t.braid.clone();
+        braid.turns = turns;
+        braid.fibre_length_m = std::f64::consts::PI * turns * d_o_m / THETA_O.sin();
+        braid.band_count = coverage * braid.fibre_per_turn_m() / braid.band_width_m;
+        let mut bladder = t.bladder.clone();
+        bladder.diameter_m = d_o_m * t.bladder.diameter_m / t.braid.original_diameter_m();
+        bladder.length_m = braid.original_length_m();
+        let cone = crate::model::muscle::default_cone_generator(&braid, end_m)?;
+        Muscle::new(braid, bladder, end_m, cone)
+    }
+}
+
+/// A validated design request.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DesignSpec {
+    /// Spec name (used for the output folder).
+    pub name: String,
+    /// What the muscle must do.
+    pub mode: Mode,
+    /// Concentric criterion.
+    pub criterion: Criterion,
+    /// Candidate muscles.
+    pub family: MuscleFamily,
+    /// Limits.
+    pub limits: Limits,
+    /// Sweep axes.
+    pub grid: Grid,
+    /// Ranking objective.
+    pub objective: Objective,
+    /// How many ranked candidates to keep.
+    pub top: usize,
+    /// Polytropic index of the sealed gas (isometric), 1…1.4.
+    pub polytropic_index: f64,
+    /// Friction sign for the force requirement.
+    pub force_motion: Motion,
+    /// The spec text, for the report.
+    pub text: String,
+}
+
+/// Read and validate a spec file.
+pub fn load(path: &Path) -> Result<DesignSpec, SpecError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| SpecError {
+        file: file.clone(),
+        line: 0,
+        column: 0,
+        message: format!("cannot read the spec: {e}"),
+    })?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    parse(&file, &text, base)
+}
+
+/// Parse and validate spec `text` (from `file`; muscle paths resolve against `base`).
+pub fn parse(file: &str, text: &str, base: &Path) -> Result<DesignSpec, SpecError> {
+    let raw = raw::parse_raw(file, text)?;
+    Validator { file, text }.validate(raw, base)
+}
+
+/// 1-based (line, column) of byte offset `pos` in `text`.
+pub(crate) fn line_col(text: &str, pos: usize) -> (usize, usize) {
+    let before = &text[..pos.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
+}
+
+struct Validator<'a> {
+    file: &'a str,
+    text: &'a str,
+}
+
+type Sv = Spanned<toml::Value>;
+
+impl Validator<'_> {
+    fn err(&self, span: std::ops::Range<usize>, message: String) -> SpecError {
+        let (line, column) = line_col(self.text, span.start);
+        SpecError {
+            file: self.file.to_string(),
+            line,
+            column,
+            message,
+        }
+    }
+
+    fn quantity(&self, key: &str, v: &Sv, dim: Dimension) -> Result<f64, SpecError> {
+        match v.get_ref() {
+            toml::Value::String(s) => {
+                parse_quantity(s, dim).map_err(|e| self.err(v.span(), format!("{key}: {e}")))
+            }
+            toml::Value::Integer(_) | toml::Value::Float(_) => Err(self.err(
+                v.span(),
+                format!(
+                    "{key}: {} has no unit; write {} with its unit as a string, e.g. {key} = \"{}\"",
+                    v.get_ref(),
+                    dim.name(),
+                    dim.example()
+                ),
+            )),
+            other => Err(self.err(
+                v.span(),
+                format!("{key}: expected a string with a unit, e.g. {key} = \"{}\", found {}", dim.example(), other.type_str()),
+            )),
+        }
+    }
+
+    fn positive(&self, key: &str, v: &Sv, dim: Dimension) -> Result<f64, SpecError> {
+        let x = self.quantity(key, v, dim)?;
+        if x > 0.0 {
+            Ok(x)
+        } else {
+            Err(self.err(
+                v.span(),
+                format!(
+                    "{key}: must be greater than zero, e.g. {key} = \"{}\"",
+                    dim.example()
+                ),
+            ))
+        }
+    }
+
+    fn number(
+        &self,
+        key: &str,
+        v: &toml::Value,
+        span: std::ops::Range<usize>,
+        example: &str,
+    ) -> Result<f64, SpecError> {
+        match v {
+            toml::Value::Integer(i) => Ok(*i as f64),
+            toml::Value::Float(f) if f.is_finite() => Ok(*f),
+            toml::Value::String(s) => Err(self.err(
+                span,
+                format!(
+                    "{key}: \"{s}\" should be a plain number without a unit, e.g. {key} = {example}"
+                ),
+            )),
+            other => Err(self.err(
+                span,
+                format!(
+                    "{key}: expected a number, e.g. {key} = {example}, found {}",
+                    other.type_str()
+                ),
+            )),
+        }
+    }
+
+    /// One axis value: a quantity with a unit, or a bare number when `dim` is None.
+    fn axis_value(
+        &self,
+        key: &str,
+        v: &toml::Value,
+        span: std::ops::Range<usize>,
+        dim: Option<Dimension>,
+        example: &str,
+    ) -> Result<f64, SpecError> {
+        match dim {
+            Some(d) => self.quantity(key, &Spanned::new(span, v.clone()), d),
+            None => self.number(key, v, span, example),
+        }
+    }
+
+    /// A sweep axis: `{ from, to, steps }`, a list, or a single value. `integer` axes (n) step by
+    /// one when `steps` is omitted.
+    fn axis(
+        &self,
+        key: &str,
+        v: &Sv,
+        dim: Option<Dimension>,
+        integer: bool,
+        example: &str,
+    ) -> Result<Vec<f64>, SpecError> {
+        let span = v.span();
+        let values = match v.get_ref() {
+            toml::Value::Table(t) => {
+                for k in t.keys() {
+                    if !["from", "to", "steps"].contains(&k.as_str()) {
+                        let hint = raw::nearest(k, &["from", "to", "steps"]);
+                        return Err(self.err(span, format!("{key}: unknown key \"{k}\" in a range{hint}; a range is {{ from = …, to = …, steps = … }}")));
+                    }
+                }
+                let get = |k: &str| {
+                    t.get(k).ok_or_else(|| {
+                        self.err(
+                            span.clone(),
+                            format!("{key}: a range needs \"{k}\", e.g. {key} = {example}"),
+                        )
+                    })
+                };
+                let from = self.axis_value(
+                    &format!("{key}.from"),
+                    get("from")?,
+                    span.clone(),
+                    dim,
+                    example,
+                )?;
+                let to =
+                    self.axis_value(&format!("{key}.to"), get("to")?, span.clone(), dim, example)?;
+                if from > to {
+                    return Err(self.err(span, format!("{key}: from ({from}) is larger than to ({to}); write the range in increasing order")));
+                }
+                let steps = match t.get("steps") {
+                    Some(s) => {
+                        let n = self.number(&format!("{key}.steps"), s, span.clone(), "21")?;
+                        if n < 1.0 || n.fract() != 0.0 || n > 1e7 {
+                            return Err(self.err(span, format!("{key}.steps: must be a whole number from 1 to 10000000, got {n}")));
+                        }
+                        n as usize
+                    }
+                    None if integer => {
+                        if from.fract() != 0.0 || to.fract() != 0.0 {
+                            return Err(self.err(
+                                span,
+                                format!("{key}: without steps, from and to must be whole numbers"),
+                            ));
+                        }
+                        (to - from) as usize + 1
+                    }
+                    None => {
+                        return Err(self.err(
+                            span,
+                            format!("{key}: a range needs \"steps\", e.g. {key} = {example}"),
+                        ));
+                    }
+                };
+                if steps == 1 && from != to {
+                    return Err(self.err(span, format!("{key}: steps = 1 needs from = to (one value); use steps ≥ 2 for a range")));
+                }
+                (0..steps)
+                    .map(|i| {
+                        if steps == 1 {
+                            from
+                        } else {
+                            from + (to - from) * i as f64 / (steps - 1) as f64
+                        }
+                    })
+                    .collect()
+            }
+            toml::Value::Array(items) => {
+                if items.is_empty() {
+                    return Err(self.err(span, format!("{key}: the list is empty; give at least one value, e.g. {key} = {example}")));
+                }
+                let mut out = Vec::with_capacity(items.len());
+                for it in items {
+                    out.push(self.axis_value(key, it, span.clone(), dim, example)?);
+                }
+                out
+            }
+            single => vec![self.axis_value(key, single, span.clone(), dim, example)?],
+        };
+        for &x in &values {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(self.err(
+                    span,
+                    format!("{key}: every value must be greater than zero (found {x})"),
+                ));
+            }
+        }
+        Ok(values)
+    }
+
+    fn validate(&self, raw: RawSpec, base: &Path) -> Result<DesignSpec, SpecError> {
+        let mode_name = raw
+            .mode
+            .as_ref()
+            .map_or("concentric", |m| m.get_ref().as_str());
+        let req = &raw.requirement;
+        let need = |k: &str, v: &Option<Sv>| -> Result<Sv, SpecError> {
+            v.clone().ok_or_else(|| {
+                self.err(
+                    raw.requirement_span.clone(),
+                    format!("[requirement] {k} is required in {mode_name} mode"),
+                )
+            })
+        };
+        let forbid = |k: &str, v: &Option<Sv>| -> Result<(), SpecError> {
+            match v {
+                Some(v) => Err(self.err(v.span(), format!("[requirement] {k} does not apply to {mode_name} mode; remove it or set mode"))),
+                None => Ok(()),
+            }
+        };
+        let force = self.positive(
+            "requirement.force",
+            &need("force", &req.force)?,
+            Dimension::Force,
+        )?;
+        let mode = match mode_name {
+            "concentric" => {
+                forbid("stiffness", &req.stiffness)?;
+                forbid("stiffness_tolerance", &req.stiffness_tolerance)?;
+                let stroke = self.positive(
+                    "requirement.stroke",
+                    &need("stroke", &req.stroke)?,
+                    Dimension::Length,
+                )?;
+                Mode::Concentric {
+                    force_n: force,
+                    stroke_m: stroke,
+                }
+            }
+            "isometric" => {
+                forbid("stroke", &req.stroke)?;
+                let k = self.positive(
+                    "requirement.stiffness",
+                    &need("stiffness", &req.stiffness)?,
+                    Dimension::Stiffness,
+                )?;
+                let tol = match &req.stiffness_tolerance {
+                    Some(v) => {
+                        self.positive("requirement.stiffness_tolerance", v, Dimension::Ratio)?
+                    }
+                    None => 0.10,
+                };
+                Mode::Isometric {
+                    force_n: force,
+                    stiffness_n_per_m: k,
+                    tolerance: tol,
+                }
+            }
+            other => {
+                let span = raw.mode.as_ref().map(|m| m.span()).unwrap_or(0..0);
+                return Err(self.err(
+                    span,
+                    format!(
+                        "mode: \"{other}\" is not a mode{}; use \"concentric\" or \"isometric\"",
+                        raw::nearest(other, &["concentric", "isometric"])
+                    ),
+                ));
+            }
+        };
+        let d = &raw.design;
+        let criterion = match d
+            .criterion
+            .as_ref()
+            .map(|c| (c.get_ref().as_str(), c.span()))
+        {
+            None | Some(("full-stroke", _)) => {
+                let rest = match &d.rest_angle {
+                    Some(v) => self.positive("design.rest_angle", v, Dimension::Angle)?,
+                    None => THESIS_ANGLES.0,
+                };
+                Criterion::FullStroke { rest_angle: rest }
+            }
+            Some(("thesis", _)) => Criterion::Thesis,
+            Some((other, span)) => {
+                return Err(self.err(span, format!("design.criterion: \"{other}\" is not a criterion{}; use \"full-stroke\" or \"thesis\"", raw::nearest(other, &["full-stroke", "thesis"]))));
+            }
+        };
+        if let (Mode::Isometric { .. }, Some(c)) = (&mode, &d.criterion) {
+            return Err(self.err(
+                c.span(),
+                "design.criterion applies to concentric mode only".into(),
+            ));
+        }
+        let family = match d.muscle.as_ref() {
+            None => MuscleFamily::doumit_pet(),
+            Some(s) if s.get_ref() == "doumit-pet" => MuscleFamily::doumit_pet(),
+            Some(s) => {
+                let path = base.join(s.get_ref());
+                let m = crate::muscle_file::load(&path)
+                    .map_err(|e| self.err(s.span(), format!("design.muscle: {e}")))?;
+                MuscleFamily::from_muscle(path.display().to_string(), m)
+            }
+        };
+        let polytropic_index = match &d.polytropic_index {
+            Some(v) => {
+                let x = self.number("design.polytropic_index", v.get_ref(), v.span(), "1.4")?;
+                if !(1.0..=1.4).contains(&x) {
+                    return Err(self.err(v.span(), format!("design.polytropic_index: {x} is outside 1.0 (isothermal) … 1.4 (adiabatic)")));
+                }
+                x
+            }
+            None => 1.4,
+        };
+        let lim = &raw.limits;
+        let opt = |k: &str, v: &Option<Sv>, dim| -> Result<f64, SpecError> {
+            v.as_ref()
+                .map_or(Ok(f64::INFINITY), |v| self.positive(k, v, dim))
+        };
+        let limits = Limits {
+            max_pressure_pa: opt(
+                "limits.max_pressure",
+                &lim.max_pressure,
+                Dimension::Pressure,
+            )?,
+            max_length_m: opt("limits.max_length", &lim.max_length, Dimension::Length)?,
+            max_diameter_m: opt("limits.max_diameter", &lim.max_diameter, Dimension::Length)?,
+        };
+        let sw = &raw.sweep;
+        let need_axis = |k: &str, v: &Option<Sv>| {
+            v.clone()
+                .ok_or_else(|| self.err(raw.sweep_span.clone(), format!("[sweep] {k} is required")))
+        };
+        let grid = Grid {
+            d_o_m: self.axis(
+                "sweep.d_o",
+                &need_axis("d_o", &sw.d_o)?,
+                Some(Dimension::Length),
+                false,
+                "{ from = \"0.5 cm\", to = \"2.5 cm\", steps = 201 }",
+            )?,
+            turns: self.axis(
+                "sweep.n",
+                &need_axis("n", &sw.n)?,
+                None,
+                true,
+                "{ from = 1, to = 6 }",
+            )?,
+            pressure_pa: self.axis(
+                "sweep.pressure",
+                &need_axis("pressure", &sw.pressure)?,
+                Some(Dimension::Pressure),
+                false,
+                "{ from = \"80 kPa\", to = \"280 kPa\", steps = 21 }",
+            )?,
+            fixture_ratio: match &sw.fixture_ratio {
+                Some(v) => self.axis(
+                    "sweep.fixture_ratio",
+                    v,
+                    None,
+                    false,
+                    "{ from = 0.6, to = 1.4, steps = 9 }",
+                )?,
+                None => vec![1.0],
+            },
+            operating_angle: match (&mode, &sw.operating_angle) {
+                (Mode::Isometric { .. }, Some(v)) => self.axis(
+                    "sweep.operating_angle",
+                    v,
+                    Some(Dimension::Angle),
+                    false,
+                    "{ from = \"25 deg\", to = \"35 deg\", steps = 11 }",
+                )?,
+                (Mode::Isometric { .. }, None) => {
+                    (0..11).map(|i| (25.0 + i as f64).to_radians()).collect()
+                }
+                (Mode::Concentric { .. }, Some(v)) => {
+                    return Err(self.err(
+                        v.span(),
+                        "sweep.operating_angle applies to isometric mode only".into(),
+                    ));
+                }
+                (Mode::Concentric { .. }, None) => vec![THESIS_ANGLES.1],
+            },
+        };
+        if grid.candidates() > 1_000_000_000_000 {
+            return Err(self.err(
+                raw.sweep_span.clone(),
+                format!(
+                    "[sweep] has {} candidates; keep it under 10^12",
+                    grid.candidates()
+                ),
+            ));
+        }
+        let objective = self.objective(&raw, &mode)?;
+        let top = match &raw.output.top {
+            Some(v) => {
+                let n = self.number("output.top", v.get_ref(), v.span(), "20")?;
+                if n < 1.0 || n.fract() != 0.0 || n > 10_000.0 {
+                    return Err(self.err(
+                        v.span(),
+                        format!("output.top: must be a whole number from 1 to 10000, got {n}"),
+                    ));
+                }
+                n as usize
+            }
+            None => 20,
+        };
+        let name = raw.name.get_ref().trim().to_string();
+        if name.is_empty() {
+            return Err(self.err(
+                raw.name.span(),
+                "name: must not be empty, e.g. name = \"Elbow flexor\"".into(),
+            ));
+        }
+        Ok(DesignSpec {
+            name,
+            // Concentric: the muscle shortens against its load, friction lowers the force. Isometric/
+            // eccentric (6.2): the load grows and stretches the sealed muscle, friction raises it.
+            force_motion: if matches!(mode, Mode::Concentric { .. }) {
+                Motion::Contracting
+            } else {
+                Motion::Stretching
+            },
+            mode,
+            criterion,
+            family,
+            limits,
+            grid,
+            objective,
+            top,
+            polytropic_index,
+            text: self.text.to_string(),
+        })
+    }
+
+    fn objective(&self, raw: &RawSpec, mode: &Mode) -> Result<Objective, SpecError> {
+        let r = &raw.rank;
+        let default = match mode {
+            Mode::Concentric { .. } => Objective::AirPerStroke,
+            Mode::Isometric { .. } => Objective::Diameter,
+        };
+        let check_mode = |o: &Objective, span: std::ops::Range<usize>| {
+            match (o, mode) {
+            (Objective::AirPerStroke, Mode::Isometric { .. }) => Err(self.err(span, "rank: air_per_stroke applies to concentric mode only; use pressure, length, diameter or margin".into())),
+            _ => Ok(()),
+        }
+        };
+        match (&r.objective, &r.weights) {
+            (Some(o), Some(_)) => Err(self.err(
+                o.span(),
+                "rank: give either objective or weights, not both".into(),
+            )),
+            (None, None) => Ok(default),
+            (Some(o), None) => {
+                let obj = Objective::parse(o.get_ref()).ok_or_else(|| {
+                    self.err(
+                        o.span(),
+                        format!(
+                            "rank.objective: \"{}\" is not an objective{}; use one of {}",
+                            o.get_ref(),
+                            raw::nearest(o.get_ref(), &Objective::SIMPLE),
+                            Objective::SIMPLE.join(", ")
+                        ),
+                    )
+                })?;
+                check_mode(&obj, o.span())?;
+                Ok(obj)
+            }
+            (None, Some(w)) => {
+                let toml::Value::Table(t) = w.get_ref() else {
+                    return Err(self.err(w.span(), "rank.weights: expected a table, e.g. weights = { air_per_stroke = 1.0, length = 0.5 }".into()));
+                };
+                let mut out = Vec::new();
+                for (k, v) in t {
+                    let obj = Objective::parse(k).ok_or_else(|| {
+                        self.err(
+                            w.span(),
+                            format!(
+                                "rank.weights: \"{k}\" is not an objective{}; use one of {}",
+                                raw::nearest(k, &Objective::SIMPLE),
+                                Objective::SIMPLE.join(", ")
+                            ),
+                        )
+                    })?;
+                    check_mode(&obj, w.span())?;
+                    let x = self.number(&format!("rank.weights.{k}"), v, w.span(), "1.0")?;
+                    if x < 0.0 {
+                        return Err(self.err(
+                            w.span(),
+                            format!("rank.weights.{k}: weights must not be negative"),
+                        ));
+                    }
+                    out.push((obj, x));
+                }
+                if out.iter().all(|(_, x)| *x == 0.0) {
+                    return Err(self.err(
+                        w.span(),
+                        "rank.weights: give at least one positive weight".into(),
+                    ));
+                }
+                Ok(Objective::Weights(out))
+            }
+        }
+    }
+}
