@@ -76,6 +76,11 @@ pub fn nearest_sentence(
     );
     let f_req = spec.mode.force_n();
     Some(match spec.mode {
+        Mode::Concentric { .. } if achievable == Some(0.0) => format!(
+            "no candidate gives {}{below} even at rest; the nearest gives {} at rest with {who}",
+            q(f_req, Dimension::Force),
+            q(c.force_max_n.unwrap_or(c.force_n), Dimension::Force)
+        ),
         Mode::Concentric { stroke_m, .. }
             if m.stroke_m > 0.0 || (m.force_n > 0.0 && achievable.is_some()) =>
         {

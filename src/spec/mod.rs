@@ -13,7 +13,7 @@ mod raw;
 use crate::model::force::Motion;
 use crate::model::muscle::THETA_O;
 use crate::model::{ModelError, Muscle};
-use crate::units::{Dimension, parse_quantity};
+use crate::units::{Dimension, format_si, parse_quantity};
 use std::path::Path;
 use thiserror::Error;
 use toml::Spanned;
@@ -303,10 +303,12 @@ impl Validator<'_> {
             toml::Value::Integer(_) | toml::Value::Float(_) => Err(self.err(
                 v.span(),
                 format!(
-                    "{key}: {} has no unit; write {} with its unit as a string, e.g. {key} = \"{}\"",
+                    "{key}: {} has no unit; write a {} as a string with its unit, e.g. {} = \"{} {}\"",
                     v.get_ref(),
                     dim.name(),
-                    dim.example()
+                    key.rsplit('.').next().unwrap_or(key),
+                    v.get_ref(),
+                    dim.display_unit().0
                 ),
             )),
             other => Err(self.err(
@@ -409,7 +411,8 @@ impl Validator<'_> {
                 let to =
                     self.axis_value(&format!("{key}.to"), get("to")?, span.clone(), dim, example)?;
                 if from > to {
-                    return Err(self.err(span, format!("{key}: from ({from}) is larger than to ({to}); write the range in increasing order")));
+                    let show = |x: f64| dim.map_or_else(|| format!("{x}"), |d| format_si(x, d));
+                    return Err(self.err(span, format!("{key}: from ({}) is larger than to ({}); write the range in increasing order", show(from), show(to))));
                 }
                 let steps = match t.get("steps") {
                     Some(s) => {
@@ -464,7 +467,10 @@ impl Validator<'_> {
             if !(x.is_finite() && x > 0.0) {
                 return Err(self.err(
                     span,
-                    format!("{key}: every value must be greater than zero (found {x})"),
+                    format!(
+                        "{key}: every value must be greater than zero (found {})",
+                        dim.map_or_else(|| format!("{x}"), |d| format_si(x, d))
+                    ),
                 ));
             }
         }

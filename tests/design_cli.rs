@@ -1,0 +1,252 @@
+//! `bpm design` and `bpm merge` end to end: the thesis examples, determinism, sharding, and a
+//! dozen broken specs.
+
+use assert_cmd::Command;
+use bpm_design::spec;
+use bpm_design::sweep::{self, Shard};
+use predicates::prelude::*;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn spec_text(name: &str) -> String {
+    std::fs::read_to_string(Path::new(ROOT).join("specs").join(name)).unwrap()
+}
+
+struct TempDir(PathBuf);
+impl TempDir {
+    fn new(tag: &str) -> TempDir {
+        let p = std::env::temp_dir().join(format!("bpm-design-test-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&p);
+        std::fs::create_dir_all(&p).unwrap();
+        TempDir(p)
+    }
+}
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn bpm() -> Command {
+    Command::cargo_bin("bpm").unwrap()
+}
+
+/// Every output file under `dir`, with summary.json's run-dependent fields removed.
+fn outputs(dir: &Path) -> BTreeMap<String, String> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let rel = p.strip_prefix(dir).unwrap().display().to_string();
+                let mut text = std::fs::read_to_string(&p).unwrap();
+                if rel == "summary.json" {
+                    text = text
+                        .lines()
+                        .filter(|l| !l.contains("\"elapsed_s\"") && !l.contains("\"threads\""))
+                        .collect::<Vec<_>>()
+                        .join("\n");
+                }
+                out.insert(rel, text);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn thesis_concentric_example_smallest_d_o_at_n3_200kpa() {
+    // Among feasible candidates with n = 3 at 200 kPa, the smallest D_o (thesis: 1.42 cm).
+    let text = spec_text("thesis-concentric.toml")
+        .replace("n = { from = 1, to = 6 }", "n = 3")
+        .replace("pressure = { from = \"80 kPa\", to = \"280 kPa\", steps = 21 }", "pressure = \"200 kPa\"")
+        .replace("objective = \"air_per_stroke\"", "objective = \"diameter\"");
+    let s = spec::parse("thesis-concentric.toml", &text, Path::new(ROOT)).unwrap();
+    let st = sweep::run(&s, Shard::ALL, &|_| {});
+    assert!(st.feasible > 0);
+    let smallest = st.top.items.iter().map(|c| c.d_o_m).fold(f64::INFINITY, f64::min);
+    assert!((smallest - 0.0142).abs() / 0.0142 <= 0.15, "smallest D_o = {smallest}");
+    // And the unconstrained spec's best is that design too (n = 3 at 200 kPa near 1.42 cm).
+    let s = spec::parse("thesis-concentric.toml", &spec_text("thesis-concentric.toml"), Path::new(ROOT)).unwrap();
+    let best = sweep::run(&s, Shard::ALL, &|_| {}).top.items[0].clone();
+    assert_eq!((best.turns, best.pressure_pa), (3.0, 200e3));
+    assert!((best.d_o_m - 0.0142).abs() / 0.0142 <= 0.15, "{best:?}");
+}
+
+#[test]
+fn thesis_isometric_example_and_physics_note() {
+    let dir = TempDir::new("iso");
+    bpm()
+        .args(["design", &format!("{ROOT}/specs/thesis-isometric.toml"), "--out"])
+        .arg(&dir.0)
+        .assert()
+        .success();
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.0.join("summary.json")).unwrap()).unwrap();
+    let best = &summary["best"];
+    let d_o = best["d_o_cm"].as_f64().unwrap();
+    let l = best["operating_length_cm"].as_f64().unwrap();
+    assert!((d_o - 1.68).abs() / 1.68 <= 0.20, "D_o = {d_o}");
+    assert!((l - 28.0).abs() / 28.0 <= 0.15, "L = {l}");
+    assert!(best["force_n"].as_f64().unwrap() >= 425.0);
+    let k = best["stiffness_kn_per_m"].as_f64().unwrap();
+    assert!((k - 17.0).abs() <= 1.7, "K = {k}");
+    let report = std::fs::read_to_string(dir.0.join("report.md")).unwrap();
+    assert!(report.contains("Where this physics differs from the thesis") && report.contains(" %)"), "{report}");
+}
+
+#[test]
+fn outputs_are_identical_on_one_and_two_threads_and_sharded() {
+    let spec = format!("{ROOT}/specs/thesis-concentric.toml");
+    let dir = TempDir::new("det");
+    let run = |threads: &str, out: &str, shard: Option<&str>| {
+        let mut c = bpm();
+        c.env("RAYON_NUM_THREADS", threads).args(["design", &spec, "--quiet", "--out"]).arg(dir.0.join(out));
+        if let Some(s) = shard {
+            c.args(["--shard", s]);
+        }
+        c.assert().success();
+    };
+    run("1", "one", None);
+    run("2", "two", None);
+    let one = outputs(&dir.0.join("one"));
+    assert!(one.contains_key("candidates.csv") && one.contains_key("muscles/rank-1.toml"));
+    assert_eq!(one, outputs(&dir.0.join("two")));
+    for k in 1..=3 {
+        run(if k == 2 { "1" } else { "2" }, &format!("s{k}"), Some(&format!("{k}/3")));
+    }
+    bpm()
+        .args(["merge"])
+        .args((1..=3).map(|k| dir.0.join(format!("s{k}"))))
+        .arg("--out")
+        .arg(dir.0.join("merged"))
+        .assert()
+        .success();
+    assert_eq!(one, outputs(&dir.0.join("merged")));
+    // A missing shard is refused.
+    bpm()
+        .args(["merge"])
+        .arg(dir.0.join("s1"))
+        .arg("--out")
+        .arg(dir.0.join("bad"))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("exactly once"));
+    assert!(!dir.0.join("bad").exists());
+}
+
+#[test]
+fn candidates_csv_has_the_documented_columns() {
+    let dir = TempDir::new("cols");
+    bpm()
+        .args(["design", &format!("{ROOT}/specs/thesis-concentric.toml"), "--quiet", "--out"])
+        .arg(&dir.0)
+        .assert()
+        .success();
+    let csv = std::fs::read_to_string(dir.0.join("candidates.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for col in "rank,d_o_cm,n,pressure_kpa,fixture_ratio,end_diameter_cm,rest_length_cm,contracted_length_cm,operating_length_cm,stroke_cm,force_n,force_min_n,force_max_n,stiffness_kn_per_m,max_diameter_cm,air_per_stroke_l,score".split(',') {
+        assert!(header.split(',').any(|h| h == col), "{col} missing");
+    }
+    assert_eq!(csv.lines().count(), 21);
+    let pareto = std::fs::read_to_string(dir.0.join("pareto.csv")).unwrap();
+    assert!(pareto.lines().count() > 2);
+    // The exported muscle is a valid muscle file.
+    let m = bpm_design::muscle_file::load(&dir.0.join("muscles/rank-1.toml")).unwrap();
+    assert_eq!(m.braid.turns, 3.0);
+}
+
+#[test]
+fn impossible_requirement_reports_the_nearest_miss() {
+    let dir = TempDir::new("impossible");
+    let text = spec_text("thesis-concentric.toml").replace("stroke = \"7 cm\"", "stroke = \"30 cm\"");
+    let spec = dir.0.join("impossible.toml");
+    std::fs::write(&spec, text).unwrap();
+    bpm().args(["design", "--quiet"]).arg(&spec).arg("--out").arg(dir.0.join("o")).assert().success();
+    let report = std::fs::read_to_string(dir.0.join("o/report.md")).unwrap();
+    assert!(report.contains("**No feasible design:** no candidate reaches 30 cm"), "{report}");
+    assert!(report.contains("the closest reaches"), "{report}");
+    let summary = std::fs::read_to_string(dir.0.join("o/summary.json")).unwrap();
+    assert!(summary.contains("\"feasible\": 0") && summary.contains("\"nearest_miss\": \"no candidate"));
+}
+
+const BASE: &str = r#"name = "broken"
+mode = "concentric"
+[requirement]
+force = "225 N"
+stroke = "7 cm"
+[sweep]
+d_o = { from = "0.5 cm", to = "2.5 cm", steps = 11 }
+n = { from = 1, to = 3 }
+pressure = "200 kPa"
+"#;
+
+#[test]
+fn broken_specs_give_located_messages_and_leave_nothing() {
+    let cases: &[(&str, String, &str)] = &[
+        ("bare number", BASE.replace("force = \"225 N\"", "force = 225"), "4:9: requirement.force: 225 has no unit; write a force as a string with its unit, e.g. force = \"225 N\""),
+        ("unknown unit", BASE.replace("225 N", "225 Nm"), "unknown unit \"Nm\" for a force; did you mean \"N\"?"),
+        ("unknown key", BASE.replace("stroke = ", "stroek = "), "5:1: unknown key \"stroek\"; did you mean \"stroke\"?"),
+        ("negative range", BASE.replace("from = \"0.5 cm\"", "from = \"-0.5 cm\""), "sweep.d_o: every value must be greater than zero (found -0.5 cm)"),
+        ("empty sweep", BASE.replace("pressure = \"200 kPa\"", "pressure = []"), "9:12: sweep.pressure: the list is empty"),
+        ("from > to", BASE.replace("to = \"2.5 cm\"", "to = \"0.2 cm\""), "from (0.5 cm) is larger than to (0.2 cm)"),
+        ("zero steps", BASE.replace("steps = 11", "steps = 0"), "sweep.d_o.steps: must be a whole number"),
+        ("wrong mode key", BASE.replace("stroke = \"7 cm\"", "stroke = \"7 cm\"\nstiffness = \"17 kN/m\""), "stiffness does not apply to concentric mode"),
+        ("unknown mode", BASE.replace("\"concentric\"", "\"concentrc\""), "did you mean \"concentric\"?"),
+        ("missing value", BASE.replace("force = \"225 N\"", "force = "), "a key needs a value"),
+        ("missing requirement", BASE.replace("force = \"225 N\"\n", ""), "[requirement] force is required in concentric mode"),
+        ("unreadable muscle", format!("{BASE}[design]\nmuscle = \"nope.toml\"\n"), "design.muscle:"),
+        ("unknown objective", format!("{BASE}[rank]\nobjective = \"air\"\n"), "rank.objective: \"air\" is not an objective"),
+        ("isometric without stiffness", BASE.replace("\"concentric\"", "\"isometric\"").replace("stroke = \"7 cm\"\n", ""), "[requirement] stiffness is required in isometric mode"),
+        ("angle in concentric", format!("{BASE}operating_angle = \"30 deg\"\n"), "operating_angle applies to isometric mode only"),
+    ];
+    let dir = TempDir::new("broken");
+    for (what, text, expect) in cases {
+        let path = dir.0.join("spec.toml");
+        std::fs::write(&path, text).unwrap();
+        let out = dir.0.join("out");
+        let res = bpm().args(["design", "--quiet"]).arg(&path).arg("--out").arg(&out).output().unwrap();
+        let err = String::from_utf8_lossy(&res.stderr);
+        assert_eq!(res.status.code(), Some(2), "{what}: {err}");
+        assert!(err.contains(expect), "{what}: expected {expect:?} in {err}");
+        assert!(err.contains("spec.toml:"), "{what}: no file location in {err}");
+        assert!(!out.exists(), "{what}: output left behind");
+    }
+    let res = bpm().args(["design", "/nonexistent/spec.toml"]).output().unwrap();
+    assert_eq!(res.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&res.stderr).contains("/nonexistent/spec.toml: cannot read"));
+    bpm().args(["design", "--shard", "4/3"]).assert().code(2).stderr(predicate::str::contains("--shard"));
+}
+
+#[test]
+fn batch_runs_the_good_specs_and_exits_2_for_the_broken_one() {
+    let dir = TempDir::new("batch");
+    let good = dir.0.join("good.toml");
+    let bad = dir.0.join("bad.toml");
+    std::fs::write(&good, BASE.replace("\"broken\"", "\"Good one\"")).unwrap();
+    std::fs::write(&bad, BASE.replace("225 N", "225")).unwrap();
+    bpm()
+        .args(["design", "--quiet"])
+        .arg(&bad)
+        .arg(&good)
+        .arg("--out")
+        .arg(dir.0.join("out"))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("bad.toml:4:9").and(predicate::str::contains("1 of 2 specs failed")));
+    assert!(dir.0.join("out/good-one/report.md").exists());
+    assert_eq!(std::fs::read_dir(dir.0.join("out")).unwrap().count(), 1);
+}
+
+#[test]
+fn design_without_a_spec_runs_the_builtin_example() {
+    let dir = TempDir::new("builtin");
+    bpm().current_dir(&dir.0).args(["design", "--quiet"]).assert().success();
+    let out = dir.0.join("bpm-out/arm-prosthesis-thesis-chapter-1");
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("\"feasible\"") && !summary.contains("\"feasible\": 0"), "{summary}");
+}
