@@ -270,7 +270,16 @@ pub fn frustum_length_range(m: &Muscle) -> Result<(f64, f64), ModelError> {
 /// Inverse problem: the middle braid angle at which the frustum muscle has overall length
 /// `length_m`. A length outside the reachable range is an error that states the range.
 pub fn frustum_angle_at_length(m: &Muscle, length_m: f64) -> Result<f64, ModelError> {
-    let (lo, hi) = frustum_angle_range(m)?;
+    frustum_angle_at_length_within(m, length_m, frustum_angle_range(m)?)
+}
+
+/// [`frustum_angle_at_length`] with the angle range already known (from
+/// [`frustum_angle_range`]), for callers that need both.
+pub fn frustum_angle_at_length_within(
+    m: &Muscle,
+    length_m: f64,
+    (lo, hi): (f64, f64),
+) -> Result<f64, ModelError> {
     let lmax = frustum_shape(m, lo)?.length_m;
     let lmin = frustum_shape(m, hi)?.length_m;
     if !(length_m.is_finite() && length_m >= lmin && length_m <= lmax) {

@@ -126,14 +126,14 @@ fn concentric_shapes(spec: &DesignSpec, m: &Muscle) -> Result<Stroke, ModelError
         }
         (Criterion::FullStroke { rest_angle }, Mode::Concentric { stroke_m, .. }) => {
             let rest = geometry::frustum_shape(m, rest_angle)?;
-            let (_, hi) = geometry::frustum_angle_range(m)?;
-            let shortest = geometry::frustum_shape(m, hi)?.length_m;
+            let range = geometry::frustum_angle_range(m)?;
+            let shortest = geometry::frustum_shape(m, range.1)?.length_m;
             let target = rest.length_m - stroke_m;
             // A stroke longer than the braid can give ends at the shortest reachable length.
             let end_angle = if target <= shortest {
-                hi
+                range.1
             } else {
-                geometry::frustum_angle_at_length(m, target)?
+                geometry::frustum_angle_at_length_within(m, target, range)?
             };
             let end = geometry::frustum_shape(m, end_angle)?;
             let at_end = ForceBased::prepare(m, end);

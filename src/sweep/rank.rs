@@ -124,12 +124,26 @@ fn dominates(a: &Candidate, b: &Candidate) -> bool {
 pub struct Pareto {
     /// Members, in index order.
     pub items: Vec<Candidate>,
+    /// The member that last rejected a candidate: neighbouring candidates of the grid are usually
+    /// dominated by the same member, so it is tried first (a cache only; not part of the state).
+    #[serde(skip)]
+    last_dominator: std::cell::Cell<usize>,
 }
 
 impl Pareto {
     /// Would `c` be on the front (not dominated by a member)?
     pub fn admits(&self, c: &Candidate) -> bool {
-        !self.items.iter().any(|m| dominates(m, c))
+        let hint = self.last_dominator.get();
+        if self.items.get(hint).is_some_and(|m| dominates(m, c)) {
+            return false;
+        }
+        match self.items.iter().position(|m| dominates(m, c)) {
+            Some(i) => {
+                self.last_dominator.set(i);
+                false
+            }
+            None => true,
+        }
     }
 
     /// Offer a candidate.
