@@ -92,6 +92,15 @@ pub fn render(
 
 /// Write `files` under `dir`, each atomically (temporary file, then rename).
 pub fn write_all(dir: &Path, files: &[(String, String)]) -> std::io::Result<()> {
+    let bytes: Vec<(String, Vec<u8>)> = files
+        .iter()
+        .map(|(p, t)| (p.clone(), t.clone().into_bytes()))
+        .collect();
+    write_all_bytes(dir, &bytes)
+}
+
+/// [`write_all`] for binary contents (charts).
+pub fn write_all_bytes(dir: &Path, files: &[(String, Vec<u8>)]) -> std::io::Result<()> {
     for (rel, text) in files {
         let path = dir.join(rel);
         let parent = path.parent().unwrap_or(dir);
@@ -103,7 +112,7 @@ pub fn write_all(dir: &Path, files: &[(String, String)]) -> std::io::Result<()> 
         ));
         let result = (|| {
             let mut f = std::fs::File::create(&tmp)?;
-            f.write_all(text.as_bytes())?;
+            f.write_all(text)?;
             f.sync_all()?;
             std::fs::rename(&tmp, &path)
         })();

@@ -8,3 +8,4 @@ pub mod spec;
 pub mod sweep;
 pub mod units;
 pub mod validate;
+pub mod simulate;

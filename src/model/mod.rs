@@ -10,13 +10,16 @@
 //! are different types so one cannot be passed where the other is meant.
 
 pub mod bladder;
+pub mod dynamics;
 pub mod equilibrium;
 pub mod force;
 pub mod friction;
 pub mod geometry;
 pub mod muscle;
+pub mod ode;
 pub mod roots;
 pub mod stiffness;
+pub mod valve;
 
 pub use force::{ForceModel, ModelId, Motion};
 pub use muscle::{Bladder, Braid, Muscle, StressLaw};

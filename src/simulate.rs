@@ -1,0 +1,322 @@
+//! `bpm simulate`: a muscle on its valves, from a prototype code or a muscle file, to a time
+//! series and a summary; and the constant-volume tank test of thesis 7.3.
+//!
+//! Valve areas: the orifice law of [`valve`](crate::model::valve) uses absolute pressures. The
+//! thesis identified its valve's effective area (0.00258 cm² fully open, Table A-7) with the
+//! *gauge* supply pressure in the choked-flow law: Table A-7's 10 L/min at 282.5 kPa gives
+//! 0.0030 cm² that way and 0.0022 cm² with the absolute pressure, and its N12 = 1 at 32 kPa (a
+//! ratio that is not choked in absolute terms) shows the same convention. `AreaBasis::Gauge`
+//! converts such an area to the physical one at the supply pressure, A = A_g · P_s,gauge /
+//! P_s,abs; `AreaBasis::Absolute` takes the area as it is.
+
+use crate::model::dynamics::{self, Phase, PhaseKind, SimConfig, SimError, SimResult};
+use crate::model::equilibrium::hanging_equilibrium;
+use crate::model::{ATMOSPHERE_PA, AbsolutePressure, GaugePressure, ModelId, Muscle, geometry};
+use serde_json::json;
+use std::fmt::Write;
+
+/// How a given valve area is to be read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AreaBasis {
+    /// A physical effective area for the absolute-pressure orifice law.
+    Absolute,
+    /// An area identified with gauge pressure in the choked-flow law, as the thesis's are.
+    Gauge,
+}
+
+impl AreaBasis {
+    /// The physical area for a supply of gauge pressure `supply_gauge_pa`.
+    pub fn physical(self, area_m2: f64, supply_gauge_pa: f64) -> f64 {
+        match self {
+            AreaBasis::Absolute => area_m2,
+            AreaBasis::Gauge => area_m2 * supply_gauge_pa / (supply_gauge_pa + ATMOSPHERE_PA),
+        }
+    }
+}
+
+/// Parse a thesis prototype code such as `n2_D1.9_E1.3_B2.0` (also `2n_D1.9_E1.3`): turns,
+/// braid diameter D_o (cm), end fixture (cm), bladder (cm, default 2.0). Supply (`P…`), mass
+/// (`M…`) and length (`L…`) parts are accepted and ignored. Returns SI (turns, D_o, d, B).
+pub fn parse_prototype(code: &str) -> Result<(f64, f64, f64, f64), String> {
+    let example = "e.g. n2_D1.9_E1.3_B2.0 (turns, D_o cm, end fixture cm, bladder cm)";
+    let mut turns = None;
+    let (mut d_o, mut end, mut bladder) = (None, None, Some(2.0));
+    for part in code.split(['_', ' ']).filter(|p| !p.is_empty()) {
+        let num = |s: &str| {
+            s.parse::<f64>().map_err(|_| {
+                format!("prototype \"{code}\": \"{part}\" is not a valid part; {example}")
+            })
+        };
+        if let Some(v) = part.strip_prefix('n') {
+            turns = Some(num(v)?);
+        } else if let Some(v) = part.strip_suffix('n') {
+            turns = Some(num(v)?);
+        } else if let Some(v) = part.strip_prefix('D') {
+            d_o = Some(num(v)?);
+        } else if let Some(v) = part.strip_prefix('E') {
+            end = Some(num(v)?);
+        } else if let Some(v) = part.strip_prefix('B') {
+            bladder = Some(num(v)?);
+        } else if part.starts_with(['P', 'M', 'L']) {
+        } else {
+            return Err(format!(
+                "prototype \"{code}\": unknown part \"{part}\"; {example}"
+            ));
+        }
+    }
+    match (turns, d_o, end, bladder) {
+        (Some(n), Some(d), Some(e), Some(b)) => Ok((n, d / 100.0, e / 100.0, b / 100.0)),
+        _ => Err(format!(
+            "prototype \"{code}\" needs turns, D and E parts; {example}"
+        )),
+    }
+}
+
+/// Parse a valve schedule such as `inflate:5s,hold:2s,exhaust:3s` or `inflate@60%:4s`
+/// (a proportional valve opened to 60 %). Durations and openings use `units`.
+pub fn parse_schedule(text: &str) -> Result<Vec<Phase>, String> {
+    let example = "e.g. inflate:5s,hold:2s,exhaust:3s (or inflate@60%:4s for a proportional valve)";
+    let mut out = Vec::new();
+    for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let (head, dur) = item
+            .split_once(':')
+            .ok_or_else(|| format!("schedule phase \"{item}\" has no duration; {example}"))?;
+        let (kind, opening) = match head.split_once('@') {
+            Some((k, o)) => (
+                k,
+                crate::units::parse_quantity(o, crate::units::Dimension::Ratio)
+                    .map_err(|e| format!("schedule phase \"{item}\": {e}"))?,
+            ),
+            None => (head, 1.0),
+        };
+        let kind = match kind.trim() {
+            "inflate" => PhaseKind::Inflate,
+            "hold" => PhaseKind::Hold,
+            "exhaust" => PhaseKind::Exhaust,
+            other => {
+                return Err(format!(
+                    "schedule phase \"{other}\" is not inflate, hold or exhaust; {example}"
+                ));
+            }
+        };
+        let duration_s = crate::units::parse_quantity(dur, crate::units::Dimension::Time)
+            .map_err(|e| format!("schedule phase \"{item}\": {e}"))?;
+        out.push(Phase {
+            kind,
+            duration_s,
+            opening,
+        });
+    }
+    if out.is_empty() {
+        return Err(format!("the schedule is empty; {example}"));
+    }
+    Ok(out)
+}
+
+/// A validated simulation request.
+#[derive(Clone, Debug)]
+pub struct SimRequest {
+    /// The muscle.
+    pub muscle: Muscle,
+    /// Where the muscle came from.
+    pub source: String,
+    /// Dynamics settings (areas already physical).
+    pub config: SimConfig,
+    /// The areas as given and their basis, for the report.
+    pub given_inlet_area_m2: f64,
+    /// Basis of the given areas.
+    pub area_basis: AreaBasis,
+    /// Constant-volume tank test instead of the muscle, m³.
+    pub tank_m3: Option<f64>,
+}
+
+/// The deflated length to start from when none is given: the frustum length at the braid angle
+/// as made, 20°, m.
+pub fn default_deflated_length(m: &Muscle) -> Result<f64, SimError> {
+    Ok(geometry::frustum_shape(m, crate::model::muscle::THETA_O)?.length_m)
+}
+
+fn timeseries_csv(r: &SimResult) -> String {
+    let mut out = String::from(
+        "t_s,pressure_kpa,length_cm,contraction_cm,velocity_cm_per_s,force_n,inflow_g_per_s,outflow_g_per_s,phase\n",
+    );
+    for s in &r.samples {
+        let _ = writeln!(
+            out,
+            "{:.4},{:.4},{:.5},{:.5},{:.5},{:.4},{:.6},{:.6},{}",
+            s.t_s,
+            s.pressure_pa / 1e3,
+            s.length_m * 100.0,
+            s.contraction_m * 100.0,
+            s.velocity_m_s * 100.0,
+            s.force_n,
+            s.inflow_kg_s * 1e3,
+            s.outflow_kg_s * 1e3,
+            s.phase
+        );
+    }
+    out
+}
+
+fn r(x: f64, d: i32) -> f64 {
+    let k = 10f64.powi(d);
+    (x * k).round() / k
+}
+
+/// Run a request; returns the output files (relative path, contents).
+pub fn run(req: &SimRequest) -> Result<Vec<(String, Vec<u8>)>, SimError> {
+    let cfg = &req.config;
+    if let Some(v) = req.tank_m3 {
+        let samples = dynamics::tank(v, cfg)?;
+        let mut csv = String::from("t_s,pressure_kpa,mass_g,inflow_g_per_s\n");
+        for s in &samples {
+            let _ = writeln!(
+                csv,
+                "{:.4},{:.4},{:.6},{:.6}",
+                s.t_s,
+                s.pressure_pa / 1e3,
+                s.mass_kg * 1e3,
+                s.inflow_kg_s * 1e3
+            );
+        }
+        let last = samples.last().expect("at least one sample");
+        let summary = json!({
+            "mode": "tank",
+            "tank_l": r(v * 1e3, 4),
+            "supply_kpa": r((cfg.supply.pa() - ATMOSPHERE_PA) / 1e3, 3),
+            "inlet_area_cm2": r(cfg.inlet_area_m2 * 1e4, 7),
+            "final_pressure_kpa": r(last.pressure_pa / 1e3, 3),
+            "air_used_g": r((last.mass_kg - samples[0].mass_kg) * 1e3, 5),
+        });
+        return Ok(vec![
+            ("timeseries.csv".into(), csv.into_bytes()),
+            (
+                "summary.json".into(),
+                (serde_json::to_string_pretty(&summary).expect("json") + "\n").into_bytes(),
+            ),
+        ]);
+    }
+    let res = dynamics::simulate(&req.muscle, cfg)?;
+    let eq = hanging_equilibrium(
+        ModelId::ForceBased.model(),
+        &req.muscle,
+        GaugePressure(cfg.supply.pa() - ATMOSPHERE_PA),
+        cfg.mass_kg,
+        cfg.deflated_length_m,
+    )?;
+    let balance_err = if res.net_flow_kg != 0.0 {
+        (res.gas_mass_change_kg - res.net_flow_kg) / res.net_flow_kg
+    } else {
+        0.0
+    };
+    let e = &res.energy;
+    let summary = json!({
+        "muscle": req.source,
+        "supply_kpa": r((cfg.supply.pa() - ATMOSPHERE_PA) / 1e3, 3),
+        "mass_kg": cfg.mass_kg,
+        "inlet_area_cm2": r(req.given_inlet_area_m2 * 1e4, 7),
+        "area_basis": match req.area_basis { AreaBasis::Absolute => "absolute", AreaBasis::Gauge => "gauge" },
+        "effective_inlet_area_cm2": r(cfg.inlet_area_m2 * 1e4, 7),
+        "polytropic_index": cfg.polytropic_index,
+        "deflated_length_cm": r(cfg.deflated_length_m * 100.0, 4),
+        "steady_contraction_cm": r(res.steady_contraction_m * 100.0, 4),
+        "static_equilibrium_contraction_cm": r(eq.contraction_m * 100.0, 4),
+        "peak_velocity_cm_per_s": r(res.peak_velocity_m_s * 100.0, 4),
+        "velocity_window_s": dynamics::VELOCITY_WINDOW_S,
+        "peak_instantaneous_velocity_cm_per_s": r(res.peak_instantaneous_velocity_m_s * 100.0, 4),
+        "rise_time_s": res.rise_time_s.map(|x| r(x, 3)),
+        "air_used_g": r(res.air_used_kg * 1e3, 5),
+        "mass_balance": {
+            "gas_mass_change_g": r(res.gas_mass_change_kg * 1e3, 7),
+            "net_inflow_g": r(res.net_flow_kg * 1e3, 7),
+            "relative_error": balance_err,
+        },
+        "energy": {
+            "input_j": r(e.input_j, 3),
+            "stored_j": r(e.stored_j, 3),
+            "potential_j": r(e.potential_j, 3),
+            "friction_j": r(e.friction_j, 3),
+            "lost_j": r(e.lost_j, 3),
+            "lost_pct": r(e.lost_pct, 2),
+        },
+        "steps": res.steps,
+    });
+    let mut files = vec![
+        (
+            "timeseries.csv".to_string(),
+            timeseries_csv(&res).into_bytes(),
+        ),
+        (
+            "summary.json".to_string(),
+            (serde_json::to_string_pretty(&summary).expect("json") + "\n").into_bytes(),
+        ),
+    ];
+    // CHART-HOOK
+    Ok(files)
+}
+
+/// Build the dynamics settings from SI inputs.
+#[allow(clippy::too_many_arguments)]
+pub fn config(
+    supply_gauge_pa: f64,
+    mass_kg: f64,
+    inlet_area_m2: f64,
+    exhaust_area_m2: f64,
+    basis: AreaBasis,
+    schedule: Vec<Phase>,
+    n_g: f64,
+    deflated_length_m: f64,
+    friction_sharpness: Option<f64>,
+) -> SimConfig {
+    SimConfig {
+        supply: AbsolutePressure(supply_gauge_pa + ATMOSPHERE_PA),
+        mass_kg,
+        inlet_area_m2: basis.physical(inlet_area_m2, supply_gauge_pa),
+        exhaust_area_m2: basis.physical(exhaust_area_m2, supply_gauge_pa),
+        schedule,
+        polytropic_index: n_g,
+        temperature_k: 293.15,
+        friction_sharpness,
+        deflated_length_m,
+        sample_interval_s: 0.01,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn prototype_codes() {
+        let (n, d, e, b) = parse_prototype("n2_D1.9_E1.3_B2.0").unwrap();
+        assert_eq!((n, d, e, b), (2.0, 0.019, 0.013, 0.02));
+        assert_eq!(parse_prototype("2n_D1.9_E2.5_P207_M4.6").unwrap().0, 2.0);
+        assert!(
+            parse_prototype("n2_X1")
+                .unwrap_err()
+                .contains("unknown part")
+        );
+        assert!(parse_prototype("n2_E1.3").unwrap_err().contains("needs"));
+    }
+
+    #[test]
+    fn schedules() {
+        let s = parse_schedule("inflate:5s, hold:2s, exhaust@50%:3 s").unwrap();
+        assert_eq!(s.len(), 3);
+        assert_eq!(s[2].opening, 0.5);
+        assert!(parse_schedule("inflate").is_err());
+        assert!(
+            parse_schedule("blow:3s")
+                .unwrap_err()
+                .contains("not inflate")
+        );
+        assert!(parse_schedule("inflate:3").unwrap_err().contains("no unit"));
+    }
+
+    #[test]
+    fn gauge_area_basis() {
+        let a = AreaBasis::Gauge.physical(2.58e-7, 207e3);
+        assert!((a - 2.58e-7 * 207.0 / 308.325).abs() < 1e-12);
+        assert_eq!(AreaBasis::Absolute.physical(2.58e-7, 207e3), 2.58e-7);
+    }
+}
