@@ -32,7 +32,11 @@ fixture_ratio = {{ from = 0.6, to = 1.4, steps = 9 }}
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("sweep");
     g.sample_size(10);
-    for (name, crit, d_o, p) in [("thesis_1e6", "thesis", 1111, 10), ("thesis_1e7", "thesis", 1111, 100), ("full_stroke_1e6", "full-stroke", 1111, 10)] {
+    for (name, crit, d_o, p) in [
+        ("thesis_1e6", "thesis", 1111, 10),
+        ("thesis_1e7", "thesis", 1111, 100),
+        ("full_stroke_1e6", "full-stroke", 1111, 10),
+    ] {
         let s = spec_for(crit, d_o, p);
         g.throughput(Throughput::Elements(s.grid.candidates()));
         g.bench_function(name, |b| b.iter(|| sweep::run(&s, Shard::ALL, &|_| {})));

@@ -33,7 +33,7 @@ pub enum Command {
     /// Combine the output folders of `bpm design --shard K/N` into one unsharded result.
     Merge(MergeArgs),
     /// Simulate a muscle lifting a hanging mass on its valves (or the constant-volume tank test).
-    Simulate(SimulateArgs),
+    Simulate(Box<SimulateArgs>),
 }
 
 /// `bpm simulate` arguments, as typed.
@@ -554,6 +554,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         }
         Command::Design(args) => design(args),
         Command::Merge(args) => merge(args),
-        Command::Simulate(args) => simulate(args),
+        Command::Simulate(args) => simulate(*args),
     }
 }

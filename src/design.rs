@@ -47,29 +47,28 @@ pub fn render(
         .first()
         .and_then(|c| eval::achievable_stroke(spec, c));
     let nearest = design_md::nearest_sentence(spec, st, achievable);
+    let speed = sweep::speed::apply(spec, &st.top.items);
+    let ranked = &speed.ranked;
     let mut files = vec![
-        (
-            "candidates.csv".to_string(),
-            design_csv::render(&st.top.items),
-        ),
+        ("candidates.csv".to_string(), design_csv::render(ranked)),
         (
             "pareto.csv".to_string(),
             design_csv::render(&st.pareto.items),
         ),
         (
             "report.md".to_string(),
-            design_md::render(spec, st, nearest.as_deref()),
+            design_md::render(spec, st, &speed, nearest.as_deref()),
         ),
         (
             "summary.json".to_string(),
-            design_json::summary(spec, st, info, nearest.as_deref()),
+            design_json::summary(spec, st, ranked, info, nearest.as_deref()),
         ),
         (
             STATE_FILE.to_string(),
             serde_json::to_string(state_file).expect("state serialises") + "\n",
         ),
     ];
-    for (i, c) in st.top.items.iter().enumerate() {
+    for (i, c) in ranked.iter().enumerate() {
         let Ok(m) = spec.family.build(c.turns, c.d_o_m, c.end_diameter_m) else {
             continue;
         };

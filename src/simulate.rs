@@ -241,7 +241,7 @@ pub fn run(req: &SimRequest) -> Result<Vec<(String, Vec<u8>)>, SimError> {
         },
         "steps": res.steps,
     });
-    let mut files = vec![
+    let files = vec![
         (
             "timeseries.csv".to_string(),
             timeseries_csv(&res).into_bytes(),
@@ -289,7 +289,10 @@ mod tests {
     #[test]
     fn prototype_codes() {
         let (n, d, e, b) = parse_prototype("n2_D1.9_E1.3_B2.0").unwrap();
-        assert_eq!((n, d, e, b), (2.0, 0.019, 0.013, 0.02));
+        assert_eq!(n, 2.0);
+        for (got, want) in [(d, 0.019), (e, 0.013), (b, 0.02)] {
+            assert!((got - want).abs() < 1e-15, "{got} vs {want}");
+        }
         assert_eq!(parse_prototype("2n_D1.9_E2.5_P207_M4.6").unwrap().0, 2.0);
         assert!(
             parse_prototype("n2_X1")

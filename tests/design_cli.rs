@@ -64,15 +64,31 @@ fn thesis_concentric_example_smallest_d_o_at_n3_200kpa() {
     // Among feasible candidates with n = 3 at 200 kPa, the smallest D_o (thesis: 1.42 cm).
     let text = spec_text("thesis-concentric.toml")
         .replace("n = { from = 1, to = 6 }", "n = 3")
-        .replace("pressure = { from = \"80 kPa\", to = \"280 kPa\", steps = 21 }", "pressure = \"200 kPa\"")
+        .replace(
+            "pressure = { from = \"80 kPa\", to = \"280 kPa\", steps = 21 }",
+            "pressure = \"200 kPa\"",
+        )
         .replace("objective = \"air_per_stroke\"", "objective = \"diameter\"");
     let s = spec::parse("thesis-concentric.toml", &text, Path::new(ROOT)).unwrap();
     let st = sweep::run(&s, Shard::ALL, &|_| {});
     assert!(st.feasible > 0);
-    let smallest = st.top.items.iter().map(|c| c.d_o_m).fold(f64::INFINITY, f64::min);
-    assert!((smallest - 0.0142).abs() / 0.0142 <= 0.15, "smallest D_o = {smallest}");
+    let smallest = st
+        .top
+        .items
+        .iter()
+        .map(|c| c.d_o_m)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        (smallest - 0.0142).abs() / 0.0142 <= 0.15,
+        "smallest D_o = {smallest}"
+    );
     // And the unconstrained spec's best is that design too (n = 3 at 200 kPa near 1.42 cm).
-    let s = spec::parse("thesis-concentric.toml", &spec_text("thesis-concentric.toml"), Path::new(ROOT)).unwrap();
+    let s = spec::parse(
+        "thesis-concentric.toml",
+        &spec_text("thesis-concentric.toml"),
+        Path::new(ROOT),
+    )
+    .unwrap();
     let best = sweep::run(&s, Shard::ALL, &|_| {}).top.items[0].clone();
     assert_eq!((best.turns, best.pressure_pa), (3.0, 200e3));
     assert!((best.d_o_m - 0.0142).abs() / 0.0142 <= 0.15, "{best:?}");
@@ -82,11 +98,17 @@ fn thesis_concentric_example_smallest_d_o_at_n3_200kpa() {
 fn thesis_isometric_example_and_physics_note() {
     let dir = TempDir::new("iso");
     bpm()
-        .args(["design", &format!("{ROOT}/specs/thesis-isometric.toml"), "--out"])
+        .args([
+            "design",
+            &format!("{ROOT}/specs/thesis-isometric.toml"),
+            "--out",
+        ])
         .arg(&dir.0)
         .assert()
         .success();
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.0.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.0.join("summary.json")).unwrap())
+            .unwrap();
     let best = &summary["best"];
     let d_o = best["d_o_cm"].as_f64().unwrap();
     let l = best["operating_length_cm"].as_f64().unwrap();
@@ -96,7 +118,10 @@ fn thesis_isometric_example_and_physics_note() {
     let k = best["stiffness_kn_per_m"].as_f64().unwrap();
     assert!((k - 17.0).abs() <= 1.7, "K = {k}");
     let report = std::fs::read_to_string(dir.0.join("report.md")).unwrap();
-    assert!(report.contains("Where this physics differs from the thesis") && report.contains(" %)"), "{report}");
+    assert!(
+        report.contains("Where this physics differs from the thesis") && report.contains(" %)"),
+        "{report}"
+    );
 }
 
 #[test]
@@ -105,7 +130,9 @@ fn outputs_are_identical_on_one_and_two_threads_and_sharded() {
     let dir = TempDir::new("det");
     let run = |threads: &str, out: &str, shard: Option<&str>| {
         let mut c = bpm();
-        c.env("RAYON_NUM_THREADS", threads).args(["design", &spec, "--quiet", "--out"]).arg(dir.0.join(out));
+        c.env("RAYON_NUM_THREADS", threads)
+            .args(["design", &spec, "--quiet", "--out"])
+            .arg(dir.0.join(out));
         if let Some(s) = shard {
             c.args(["--shard", s]);
         }
@@ -117,7 +144,11 @@ fn outputs_are_identical_on_one_and_two_threads_and_sharded() {
     assert!(one.contains_key("candidates.csv") && one.contains_key("muscles/rank-1.toml"));
     assert_eq!(one, outputs(&dir.0.join("two")));
     for k in 1..=3 {
-        run(if k == 2 { "1" } else { "2" }, &format!("s{k}"), Some(&format!("{k}/3")));
+        run(
+            if k == 2 { "1" } else { "2" },
+            &format!("s{k}"),
+            Some(&format!("{k}/3")),
+        );
     }
     bpm()
         .args(["merge"])
@@ -143,7 +174,12 @@ fn outputs_are_identical_on_one_and_two_threads_and_sharded() {
 fn candidates_csv_has_the_documented_columns() {
     let dir = TempDir::new("cols");
     bpm()
-        .args(["design", &format!("{ROOT}/specs/thesis-concentric.toml"), "--quiet", "--out"])
+        .args([
+            "design",
+            &format!("{ROOT}/specs/thesis-concentric.toml"),
+            "--quiet",
+            "--out",
+        ])
         .arg(&dir.0)
         .assert()
         .success();
@@ -163,15 +199,27 @@ fn candidates_csv_has_the_documented_columns() {
 #[test]
 fn impossible_requirement_reports_the_nearest_miss() {
     let dir = TempDir::new("impossible");
-    let text = spec_text("thesis-concentric.toml").replace("stroke = \"7 cm\"", "stroke = \"30 cm\"");
+    let text =
+        spec_text("thesis-concentric.toml").replace("stroke = \"7 cm\"", "stroke = \"30 cm\"");
     let spec = dir.0.join("impossible.toml");
     std::fs::write(&spec, text).unwrap();
-    bpm().args(["design", "--quiet"]).arg(&spec).arg("--out").arg(dir.0.join("o")).assert().success();
+    bpm()
+        .args(["design", "--quiet"])
+        .arg(&spec)
+        .arg("--out")
+        .arg(dir.0.join("o"))
+        .assert()
+        .success();
     let report = std::fs::read_to_string(dir.0.join("o/report.md")).unwrap();
-    assert!(report.contains("**No feasible design:** no candidate reaches 30 cm"), "{report}");
+    assert!(
+        report.contains("**No feasible design:** no candidate reaches 30 cm"),
+        "{report}"
+    );
     assert!(report.contains("the closest reaches"), "{report}");
     let summary = std::fs::read_to_string(dir.0.join("o/summary.json")).unwrap();
-    assert!(summary.contains("\"feasible\": 0") && summary.contains("\"nearest_miss\": \"no candidate"));
+    assert!(
+        summary.contains("\"feasible\": 0") && summary.contains("\"nearest_miss\": \"no candidate")
+    );
 }
 
 const BASE: &str = r#"name = "broken"
@@ -188,38 +236,118 @@ pressure = "200 kPa"
 #[test]
 fn broken_specs_give_located_messages_and_leave_nothing() {
     let cases: &[(&str, String, &str)] = &[
-        ("bare number", BASE.replace("force = \"225 N\"", "force = 225"), "4:9: requirement.force: 225 has no unit; write a force as a string with its unit, e.g. force = \"225 N\""),
-        ("unknown unit", BASE.replace("225 N", "225 Nm"), "unknown unit \"Nm\" for a force; did you mean \"N\"?"),
-        ("unknown key", BASE.replace("stroke = ", "stroek = "), "5:1: unknown key \"stroek\"; did you mean \"stroke\"?"),
-        ("negative range", BASE.replace("from = \"0.5 cm\"", "from = \"-0.5 cm\""), "sweep.d_o: every value must be greater than zero (found -0.5 cm)"),
-        ("empty sweep", BASE.replace("pressure = \"200 kPa\"", "pressure = []"), "9:12: sweep.pressure: the list is empty"),
-        ("from > to", BASE.replace("to = \"2.5 cm\"", "to = \"0.2 cm\""), "from (0.5 cm) is larger than to (0.2 cm)"),
-        ("zero steps", BASE.replace("steps = 11", "steps = 0"), "sweep.d_o.steps: must be a whole number"),
-        ("wrong mode key", BASE.replace("stroke = \"7 cm\"", "stroke = \"7 cm\"\nstiffness = \"17 kN/m\""), "stiffness does not apply to concentric mode"),
-        ("unknown mode", BASE.replace("\"concentric\"", "\"concentrc\""), "did you mean \"concentric\"?"),
-        ("missing value", BASE.replace("force = \"225 N\"", "force = "), "a key needs a value"),
-        ("missing requirement", BASE.replace("force = \"225 N\"\n", ""), "[requirement] force is required in concentric mode"),
-        ("unreadable muscle", format!("{BASE}[design]\nmuscle = \"nope.toml\"\n"), "design.muscle:"),
-        ("unknown objective", format!("{BASE}[rank]\nobjective = \"air\"\n"), "rank.objective: \"air\" is not an objective"),
-        ("isometric without stiffness", BASE.replace("\"concentric\"", "\"isometric\"").replace("stroke = \"7 cm\"\n", ""), "[requirement] stiffness is required in isometric mode"),
-        ("angle in concentric", format!("{BASE}operating_angle = \"30 deg\"\n"), "operating_angle applies to isometric mode only"),
+        (
+            "bare number",
+            BASE.replace("force = \"225 N\"", "force = 225"),
+            "4:9: requirement.force: 225 has no unit; write a force as a string with its unit, e.g. force = \"225 N\"",
+        ),
+        (
+            "unknown unit",
+            BASE.replace("225 N", "225 Nm"),
+            "unknown unit \"Nm\" for a force; did you mean \"N\"?",
+        ),
+        (
+            "unknown key",
+            BASE.replace("stroke = ", "stroek = "),
+            "5:1: unknown key \"stroek\"; did you mean \"stroke\"?",
+        ),
+        (
+            "negative range",
+            BASE.replace("from = \"0.5 cm\"", "from = \"-0.5 cm\""),
+            "sweep.d_o: every value must be greater than zero (found -0.5 cm)",
+        ),
+        (
+            "empty sweep",
+            BASE.replace("pressure = \"200 kPa\"", "pressure = []"),
+            "9:12: sweep.pressure: the list is empty",
+        ),
+        (
+            "from > to",
+            BASE.replace("to = \"2.5 cm\"", "to = \"0.2 cm\""),
+            "from (0.5 cm) is larger than to (0.2 cm)",
+        ),
+        (
+            "zero steps",
+            BASE.replace("steps = 11", "steps = 0"),
+            "sweep.d_o.steps: must be a whole number",
+        ),
+        (
+            "wrong mode key",
+            BASE.replace(
+                "stroke = \"7 cm\"",
+                "stroke = \"7 cm\"\nstiffness = \"17 kN/m\"",
+            ),
+            "stiffness does not apply to concentric mode",
+        ),
+        (
+            "unknown mode",
+            BASE.replace("\"concentric\"", "\"concentrc\""),
+            "did you mean \"concentric\"?",
+        ),
+        (
+            "missing value",
+            BASE.replace("force = \"225 N\"", "force = "),
+            "a key needs a value",
+        ),
+        (
+            "missing requirement",
+            BASE.replace("force = \"225 N\"\n", ""),
+            "[requirement] force is required in concentric mode",
+        ),
+        (
+            "unreadable muscle",
+            format!("{BASE}[design]\nmuscle = \"nope.toml\"\n"),
+            "design.muscle:",
+        ),
+        (
+            "unknown objective",
+            format!("{BASE}[rank]\nobjective = \"air\"\n"),
+            "rank.objective: \"air\" is not an objective",
+        ),
+        (
+            "isometric without stiffness",
+            BASE.replace("\"concentric\"", "\"isometric\"")
+                .replace("stroke = \"7 cm\"\n", ""),
+            "[requirement] stiffness is required in isometric mode",
+        ),
+        (
+            "angle in concentric",
+            format!("{BASE}operating_angle = \"30 deg\"\n"),
+            "operating_angle applies to isometric mode only",
+        ),
     ];
     let dir = TempDir::new("broken");
     for (what, text, expect) in cases {
         let path = dir.0.join("spec.toml");
         std::fs::write(&path, text).unwrap();
         let out = dir.0.join("out");
-        let res = bpm().args(["design", "--quiet"]).arg(&path).arg("--out").arg(&out).output().unwrap();
+        let res = bpm()
+            .args(["design", "--quiet"])
+            .arg(&path)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
         let err = String::from_utf8_lossy(&res.stderr);
         assert_eq!(res.status.code(), Some(2), "{what}: {err}");
         assert!(err.contains(expect), "{what}: expected {expect:?} in {err}");
-        assert!(err.contains("spec.toml:"), "{what}: no file location in {err}");
+        assert!(
+            err.contains("spec.toml:"),
+            "{what}: no file location in {err}"
+        );
         assert!(!out.exists(), "{what}: output left behind");
     }
-    let res = bpm().args(["design", "/nonexistent/spec.toml"]).output().unwrap();
+    let res = bpm()
+        .args(["design", "/nonexistent/spec.toml"])
+        .output()
+        .unwrap();
     assert_eq!(res.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&res.stderr).contains("/nonexistent/spec.toml: cannot read"));
-    bpm().args(["design", "--shard", "4/3"]).assert().code(2).stderr(predicate::str::contains("--shard"));
+    bpm()
+        .args(["design", "--shard", "4/3"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--shard"));
 }
 
 #[test]
@@ -237,7 +365,10 @@ fn batch_runs_the_good_specs_and_exits_2_for_the_broken_one() {
         .arg(dir.0.join("out"))
         .assert()
         .code(2)
-        .stderr(predicate::str::contains("bad.toml:4:9").and(predicate::str::contains("1 of 2 specs failed")));
+        .stderr(
+            predicate::str::contains("bad.toml:4:9")
+                .and(predicate::str::contains("1 of 2 specs failed")),
+        );
     assert!(dir.0.join("out/good-one/report.md").exists());
     assert_eq!(std::fs::read_dir(dir.0.join("out")).unwrap().count(), 1);
 }
@@ -245,8 +376,93 @@ fn batch_runs_the_good_specs_and_exits_2_for_the_broken_one() {
 #[test]
 fn design_without_a_spec_runs_the_builtin_example() {
     let dir = TempDir::new("builtin");
-    bpm().current_dir(&dir.0).args(["design", "--quiet"]).assert().success();
+    bpm()
+        .current_dir(&dir.0)
+        .args(["design", "--quiet"])
+        .assert()
+        .success();
     let out = dir.0.join("bpm-out/arm-prosthesis-thesis-chapter-1");
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
-    assert!(summary.contains("\"feasible\"") && !summary.contains("\"feasible\": 0"), "{summary}");
+    assert!(
+        summary.contains("\"feasible\"") && !summary.contains("\"feasible\": 0"),
+        "{summary}"
+    );
+}
+
+#[test]
+fn speed_requirement_simulates_the_short_list() {
+    let dir = TempDir::new("speed");
+    bpm()
+        .args([
+            "design",
+            &format!("{ROOT}/specs/arm-prosthesis.toml"),
+            "--quiet",
+            "--out",
+        ])
+        .arg(dir.0.join("ok"))
+        .assert()
+        .success();
+    let csv = std::fs::read_to_string(dir.0.join("ok/candidates.csv")).unwrap();
+    let row: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    let v: f64 = row[19].parse().unwrap();
+    assert!(v >= 4.0, "simulated velocity {v}");
+    assert!(row[20].parse::<f64>().unwrap() > 0.0);
+    let report = std::fs::read_to_string(dir.0.join("ok/report.md")).unwrap();
+    assert!(report.contains("## Speed on the valve"), "{report}");
+    // The thesis's small valve cannot move a 1000 N muscle at 4 cm/s: nothing passes, and the
+    // report says how fast the fastest gets.
+    let slow = spec_text("arm-prosthesis.toml")
+        .replace("inlet_area = \"0.02 cm2\"", "inlet_area = \"0.00258 cm2\"");
+    let spec = dir.0.join("slow.toml");
+    std::fs::write(&spec, slow).unwrap();
+    bpm()
+        .args(["design", "--quiet"])
+        .arg(&spec)
+        .arg("--out")
+        .arg(dir.0.join("slow"))
+        .assert()
+        .success();
+    let report = std::fs::read_to_string(dir.0.join("slow/report.md")).unwrap();
+    assert!(
+        report.contains("No short-listed candidate meets the speed requirement"),
+        "{report}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.0.join("slow/candidates.csv"))
+            .unwrap()
+            .lines()
+            .count(),
+        1
+    );
+}
+
+#[test]
+fn broken_speed_sections() {
+    let dir = TempDir::new("speed-broken");
+    let cases = [
+        (
+            format!("{BASE}[speed]\nmin_velocity = \"4 cm/s\"\n"),
+            "[speed] needs inlet_area",
+        ),
+        (
+            format!("{BASE}[speed]\ninlet_area = \"0.02 cm2\"\n"),
+            "needs min_velocity or max_stroke_time",
+        ),
+        (
+            format!("{BASE}[speed]\nmin_velocity = 4\ninlet_area = \"0.02 cm2\"\n"),
+            "speed.min_velocity: 4 has no unit",
+        ),
+    ];
+    for (text, expect) in cases {
+        let path = dir.0.join("s.toml");
+        std::fs::write(&path, text).unwrap();
+        bpm()
+            .args(["design", "--quiet"])
+            .arg(&path)
+            .arg("--out")
+            .arg(dir.0.join("o"))
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(expect));
+    }
 }

@@ -7,7 +7,8 @@ use std::fmt::Write;
 /// The header line (without newline).
 pub const HEADER: &str = "rank,d_o_cm,n,pressure_kpa,fixture_ratio,end_diameter_cm,rest_length_cm,\
 contracted_length_cm,operating_length_cm,stroke_cm,force_n,force_min_n,force_max_n,\
-stiffness_kn_per_m,max_diameter_cm,air_per_stroke_l,score,operating_pressure_kpa,force_margin_pct";
+stiffness_kn_per_m,max_diameter_cm,air_per_stroke_l,score,operating_pressure_kpa,force_margin_pct,\
+sim_peak_velocity_cm_per_s,sim_stroke_time_s";
 
 fn opt(x: Option<f64>, scale: f64, digits: usize) -> String {
     x.map_or_else(String::new, |v| format!("{:.digits$}", v * scale))
@@ -20,7 +21,7 @@ pub fn render(cands: &[Candidate]) -> String {
     for (i, c) in cands.iter().enumerate() {
         let _ = writeln!(
             out,
-            "{},{:.4},{},{:.2},{:.4},{:.4},{:.3},{},{},{},{:.2},{},{},{},{:.4},{:.5},{:.6e},{},{:.2}",
+            "{},{:.4},{},{:.2},{:.4},{:.4},{:.3},{},{},{},{:.2},{},{},{},{:.4},{:.5},{:.6e},{},{:.2},{},{}",
             i + 1,
             c.d_o_m * 100.0,
             c.turns,
@@ -40,6 +41,8 @@ pub fn render(cands: &[Candidate]) -> String {
             c.score,
             opt(c.operating_pressure_pa, 1e-3, 2),
             c.force_margin * 100.0,
+            opt(c.sim_velocity_m_s, 100.0, 3),
+            opt(c.sim_stroke_time_s, 1.0, 3),
         );
     }
     out

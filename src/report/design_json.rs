@@ -34,6 +34,8 @@ pub fn candidate(c: &Candidate) -> Value {
         "air_per_stroke_l": r(c.air_m3 * 1e3, 5),
         "force_margin_pct": r(c.force_margin * 100.0, 2),
         "score": c.score,
+        "sim_peak_velocity_cm_per_s": opt(c.sim_velocity_m_s, 100.0, 3),
+        "sim_stroke_time_s": opt(c.sim_stroke_time_s, 1.0, 3),
     })
 }
 
@@ -47,7 +49,13 @@ pub struct RunInfo {
 }
 
 /// `summary.json`.
-pub fn summary(spec: &DesignSpec, st: &SweepState, info: RunInfo, nearest: Option<&str>) -> String {
+pub fn summary(
+    spec: &DesignSpec,
+    st: &SweepState,
+    ranked: &[Candidate],
+    info: RunInfo,
+    nearest: Option<&str>,
+) -> String {
     let v = json!({
         "spec": spec.name,
         "mode": spec.mode.name(),
@@ -58,7 +66,7 @@ pub fn summary(spec: &DesignSpec, st: &SweepState, info: RunInfo, nearest: Optio
         "feasible": st.feasible,
         "elapsed_s": r(info.elapsed_s, 3),
         "threads": info.threads,
-        "best": st.top.items.first().map_or(Value::Null, candidate),
+        "best": ranked.first().map_or(Value::Null, candidate),
         "nearest_miss": nearest.map_or(Value::Null, |s| json!(s)),
     });
     let mut s = serde_json::to_string_pretty(&v).expect("json serialises");

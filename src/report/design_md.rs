@@ -3,6 +3,7 @@
 use crate::model::stiffness::stiffness_cylindrical;
 use crate::model::{GaugePressure, geometry};
 use crate::spec::{Criterion, DesignSpec, Mode, Objective};
+use crate::sweep::speed::SpeedOutcome;
 use crate::sweep::{Candidate, MISS_KINDS, SweepState};
 use crate::units::{Dimension, format_si};
 use std::fmt::Write;
@@ -224,8 +225,64 @@ fn thesis_physics_note(spec: &DesignSpec, c: &Candidate, out: &mut String) {
     );
 }
 
+fn speed_section(spec: &DesignSpec, speed: &SpeedOutcome, out: &mut String) {
+    let Some(sp) = &spec.speed else { return };
+    let _ = writeln!(out, "## Speed on the valve\n");
+    let mut req = Vec::new();
+    if let Some(v) = sp.min_velocity_m_s {
+        req.push(format!(
+            "a peak velocity of at least {}",
+            q(v, Dimension::Velocity)
+        ));
+    }
+    if let Some(t) = sp.max_stroke_time_s {
+        req.push(format!("the stroke within {}", q(t, Dimension::Time)));
+    }
+    let supply = sp
+        .supply_pa
+        .map_or("each candidate's operating pressure".to_string(), |p| {
+            q(p, Dimension::Pressure)
+        });
+    let _ = writeln!(
+        out,
+        "Required: {}, lifting the required force as a hanging mass through a valve of {} ({} basis) from {supply}. \
+         {} short-listed candidates simulated; {} pass, {} miss.\n",
+        req.join(" and "),
+        q(sp.inlet_area_m2, Dimension::Area),
+        match sp.area_basis {
+            crate::simulate::AreaBasis::Absolute => "absolute",
+            crate::simulate::AreaBasis::Gauge => "gauge",
+        },
+        speed.simulated,
+        speed.simulated - speed.misses.len(),
+        speed.misses.len()
+    );
+    if let Some(best) = speed.ranked.first() {
+        let _ = writeln!(
+            out,
+            "Rank 1 reaches {} and completes the stroke in {}.\n",
+            best.sim_velocity_m_s
+                .map_or("-".into(), |v| q(v, Dimension::Velocity)),
+            best.sim_stroke_time_s
+                .map_or("-".into(), |t| q(t, Dimension::Time))
+        );
+    }
+    for m in speed.misses.iter().take(10) {
+        let _ = writeln!(out, "- {}: {}", design_vars(&m.candidate), m.reason);
+    }
+    if !speed.misses.is_empty() {
+        let _ = writeln!(out);
+    }
+}
+
 /// `report.md`.
-pub fn render(spec: &DesignSpec, st: &SweepState, nearest: Option<&str>) -> String {
+pub fn render(
+    spec: &DesignSpec,
+    st: &SweepState,
+    speed: &SpeedOutcome,
+    nearest: Option<&str>,
+) -> String {
+    let ranked = &speed.ranked;
     let mut out = String::new();
     let _ = writeln!(out, "# Design report: {}\n", spec.name);
     let _ = writeln!(out, "- Mode: {} — {}", spec.mode.name(), requirement(spec));
@@ -284,13 +341,31 @@ pub fn render(spec: &DesignSpec, st: &SweepState, nearest: Option<&str>) -> Stri
     if let Some(s) = nearest {
         let _ = writeln!(out, "**No feasible design:** {s}.\n");
     }
-    if let Some(best) = st.top.items.first() {
+    if speed.ranked.is_empty() && speed.simulated > 0 {
+        let fastest = speed.misses.iter().max_by(|a, b| {
+            let v =
+                |m: &crate::sweep::speed::SpeedMiss| m.candidate.sim_velocity_m_s.unwrap_or(0.0);
+            v(a).total_cmp(&v(b))
+        });
+        if let Some(f) = fastest {
+            let _ = writeln!(
+                out,
+                "**No short-listed candidate meets the speed requirement:** the fastest, {}, reaches {} ({}).\n",
+                design_vars(&f.candidate),
+                f.candidate
+                    .sim_velocity_m_s
+                    .map_or("-".into(), |v| q(v, Dimension::Velocity)),
+                f.reason
+            );
+        }
+    }
+    if let Some(best) = ranked.first() {
         let _ = writeln!(out, "## Best candidates\n");
         let _ = writeln!(
             out,
             "| rank | n | D_o | d | p | rest L | stroke / op. L | force | margin | air/stroke | score |\n|---|---|---|---|---|---|---|---|---|---|---|"
         );
-        for (i, c) in st.top.items.iter().take(10).enumerate() {
+        for (i, c) in ranked.iter().take(10).enumerate() {
             let sl = c
                 .stroke_m
                 .or(c.operating_length_m)
@@ -319,7 +394,7 @@ pub fn render(spec: &DesignSpec, st: &SweepState, nearest: Option<&str>) -> Stri
             metric(best, &spec.objective),
             st.feasible
         );
-        if let Some(second) = st.top.items.get(1) {
+        if let Some(second) = ranked.get(1) {
             let _ = write!(out, " (rank 2 has {})", metric(second, &spec.objective));
         }
         let _ = writeln!(out, ".");
@@ -354,6 +429,7 @@ pub fn render(spec: &DesignSpec, st: &SweepState, nearest: Option<&str>) -> Stri
         }
         thesis_physics_note(spec, best, &mut out);
     }
+    speed_section(spec, speed, &mut out);
     let _ = writeln!(out, "## What fell short\n");
     let infeasible = st.evaluated - st.feasible;
     let _ = writeln!(

@@ -223,6 +223,23 @@ impl MuscleFamily {
     }
 }
 
+/// An optional speed requirement, checked by simulating the short-list on its valves.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Speed {
+    /// Smallest acceptable peak contraction velocity, m/s.
+    pub min_velocity_m_s: Option<f64>,
+    /// Longest acceptable time to complete the required stroke, s.
+    pub max_stroke_time_s: Option<f64>,
+    /// Inlet valve effective area, m² (physical, already converted from its basis at `supply`).
+    pub inlet_area_m2: f64,
+    /// How the area was given (for the report).
+    pub area_basis: crate::simulate::AreaBasis,
+    /// Supply gauge pressure, Pa (`None`: each candidate's operating pressure).
+    pub supply_pa: Option<f64>,
+    /// How many of the statically best candidates to simulate.
+    pub shortlist: usize,
+}
+
 /// A validated design request.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DesignSpec {
@@ -246,6 +263,8 @@ pub struct DesignSpec {
     pub polytropic_index: f64,
     /// Friction sign for the force requirement.
     pub force_motion: Motion,
+    /// Optional speed requirement (concentric).
+    pub speed: Option<Speed>,
     /// The spec text, for the report.
     pub text: String,
 }
@@ -691,7 +710,9 @@ impl Validator<'_> {
                 "name: must not be empty, e.g. name = \"Elbow flexor\"".into(),
             ));
         }
+        let speed = self.speed(&raw, &mode)?;
         Ok(DesignSpec {
+            speed,
             name,
             // Concentric: the muscle shortens against its load, friction lowers the force. Isometric/
             // eccentric (6.2): the load grows and stretches the sealed muscle, friction raises it.
@@ -710,6 +731,75 @@ impl Validator<'_> {
             polytropic_index,
             text: self.text.to_string(),
         })
+    }
+
+    fn speed(&self, raw: &RawSpec, mode: &Mode) -> Result<Option<Speed>, SpecError> {
+        let Some(sp) = &raw.speed else {
+            return Ok(None);
+        };
+        let span = sp.span();
+        let r = sp.get_ref();
+        if let Mode::Isometric { .. } = mode {
+            return Err(self.err(span, "[speed] applies to concentric mode only".into()));
+        }
+        let min_velocity_m_s = r
+            .min_velocity
+            .as_ref()
+            .map(|v| self.positive("speed.min_velocity", v, Dimension::Velocity))
+            .transpose()?;
+        let max_stroke_time_s = r
+            .max_stroke_time
+            .as_ref()
+            .map(|v| self.positive("speed.max_stroke_time", v, Dimension::Time))
+            .transpose()?;
+        if min_velocity_m_s.is_none() && max_stroke_time_s.is_none() {
+            return Err(self.err(
+                span,
+                "[speed] needs min_velocity or max_stroke_time, e.g. min_velocity = \"4 cm/s\""
+                    .into(),
+            ));
+        }
+        let area = match &r.inlet_area {
+            Some(v) => self.positive("speed.inlet_area", v, Dimension::Area)?,
+            None => return Err(self.err(span, "[speed] needs inlet_area, the valve's effective area, e.g. inlet_area = \"0.00258 cm2\"".into())),
+        };
+        let area_basis = match r
+            .area_basis
+            .as_ref()
+            .map(|b| (b.get_ref().as_str(), b.span()))
+        {
+            None | Some(("absolute", _)) => crate::simulate::AreaBasis::Absolute,
+            Some(("gauge", _)) => crate::simulate::AreaBasis::Gauge,
+            Some((other, span)) => {
+                return Err(self.err(span, format!("speed.area_basis: \"{other}\" is not a basis{}; use \"absolute\" or \"gauge\"", raw::nearest(other, &["absolute", "gauge"]))));
+            }
+        };
+        let supply_pa = r
+            .supply
+            .as_ref()
+            .map(|v| self.positive("speed.supply", v, Dimension::Pressure))
+            .transpose()?;
+        let shortlist = match &r.shortlist {
+            Some(v) => {
+                let n = self.number("speed.shortlist", v.get_ref(), v.span(), "20")?;
+                if n < 1.0 || n.fract() != 0.0 || n > 1000.0 {
+                    return Err(self.err(
+                        v.span(),
+                        format!("speed.shortlist: must be a whole number from 1 to 1000, got {n}"),
+                    ));
+                }
+                n as usize
+            }
+            None => 20,
+        };
+        Ok(Some(Speed {
+            min_velocity_m_s,
+            max_stroke_time_s,
+            inlet_area_m2: area,
+            area_basis,
+            supply_pa,
+            shortlist,
+        }))
     }
 
     fn objective(&self, raw: &RawSpec, mode: &Mode) -> Result<Objective, SpecError> {

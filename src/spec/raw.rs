@@ -21,6 +21,7 @@ struct De {
     rank: RawRank,
     #[serde(default)]
     output: RawOutput,
+    speed: Option<Spanned<RawSpeed>>,
 }
 
 /// A spec as read, with the spans of its values.
@@ -36,6 +37,7 @@ pub struct RawSpec {
     pub(super) sweep_span: std::ops::Range<usize>,
     pub(super) rank: RawRank,
     pub(super) output: RawOutput,
+    pub(super) speed: Option<Spanned<RawSpeed>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -79,6 +81,17 @@ pub(super) struct RawSweep {
 pub(super) struct RawRank {
     pub objective: Option<Spanned<String>>,
     pub weights: Option<Sv>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawSpeed {
+    pub min_velocity: Option<Sv>,
+    pub max_stroke_time: Option<Sv>,
+    pub inlet_area: Option<Sv>,
+    pub area_basis: Option<Spanned<String>>,
+    pub supply: Option<Sv>,
+    pub shortlist: Option<Sv>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -136,6 +149,7 @@ pub(super) fn parse_raw(file: &str, text: &str) -> Result<RawSpec, SpecError> {
         sweep: de.sweep.into_inner(),
         rank: de.rank,
         output: de.output,
+        speed: de.speed,
     })
 }
 

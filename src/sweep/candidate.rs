@@ -67,6 +67,12 @@ pub struct Candidate {
     pub shortfall: f64,
     /// Ranking score (lower ranks first).
     pub score: f64,
+    /// Simulated peak contraction velocity on the spec's valve, m/s (with a speed requirement).
+    #[serde(default)]
+    pub sim_velocity_m_s: Option<f64>,
+    /// Simulated time to complete the required stroke, s (`None` if it never does).
+    #[serde(default)]
+    pub sim_stroke_time_s: Option<f64>,
 }
 
 impl Candidate {

@@ -96,6 +96,8 @@ fn base(index: u64, turns: f64, d_o: f64, ratio: f64, p: f64) -> Candidate {
         misses: Misses::default(),
         shortfall: 0.0,
         score: 0.0,
+        sim_velocity_m_s: None,
+        sim_stroke_time_s: None,
     }
 }
 

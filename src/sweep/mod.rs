@@ -11,6 +11,7 @@
 pub mod candidate;
 pub mod eval;
 pub mod rank;
+pub mod speed;
 
 use crate::spec::DesignSpec;
 pub use candidate::{Candidate, Misses};
@@ -139,6 +140,8 @@ pub fn chunking(spec: &DesignSpec) -> (u64, u64) {
 /// Run the sweep over `shard` of the grid. `progress` is called after each chunk with the number
 /// of candidates it covered.
 pub fn run(spec: &DesignSpec, shard: Shard, progress: &(dyn Fn(u64) + Sync)) -> SweepState {
+    // With a speed requirement, keep enough statically ranked candidates for the short-list.
+    let keep = spec.top.max(spec.speed.as_ref().map_or(0, |s| s.shortlist));
     let (chunks, per_chunk) = chunking(spec);
     let cells = spec.grid.cells();
     let np = spec.grid.pressure_pa.len() as u64;
@@ -146,7 +149,7 @@ pub fn run(spec: &DesignSpec, shard: Shard, progress: &(dyn Fn(u64) + Sync)) -> 
         .into_par_iter()
         .filter(|c| c % shard.count == shard.index - 1)
         .map(|chunk| {
-            let mut st = SweepState::new(spec.top);
+            let mut st = SweepState::new(keep);
             let first = chunk * per_chunk;
             for cell in first..(first + per_chunk).min(cells) {
                 if let Err(e) = eval::eval_cell(spec, cell, &mut |c| st.offer(c)) {
@@ -162,5 +165,5 @@ pub fn run(spec: &DesignSpec, shard: Shard, progress: &(dyn Fn(u64) + Sync)) -> 
             progress(((first + per_chunk).min(cells) - first) * np);
             st
         })
-        .reduce(|| SweepState::new(spec.top), SweepState::merge)
+        .reduce(|| SweepState::new(keep), SweepState::merge)
 }
