@@ -696,7 +696,7 @@ proptest! {
             let _ = stiffness_full(&m, theta, GaugePressure(p), n_g, motion);
             for id in ModelId::ALL {
                 let r = id.model().force_at_length(&m, l, GaugePressure(p), motion);
-                if !(p >= 0.0) {
+                if p.is_nan() || p < 0.0 {
                     prop_assert!(r.is_err(), "{id}: P = {p} accepted");
                 }
             }
