@@ -34,13 +34,13 @@ pub struct StateFile {
     pub state: SweepState,
 }
 
-/// Render every output file of a run: (relative path, contents).
+/// Render every output file of a run: (relative path, contents). Charts go to `charts/`.
 pub fn render(
     spec: &DesignSpec,
     st: &SweepState,
     info: RunInfo,
     state_file: &StateFile,
-) -> Vec<(String, String)> {
+) -> Result<Vec<(String, Vec<u8>)>, crate::chart::ChartError> {
     let achievable = st
         .misses
         .items
@@ -86,20 +86,20 @@ pub fn render(
             crate::muscle_file::to_toml(&m, &header),
         ));
     }
-    files
+    let mut files: Vec<(String, Vec<u8>)> = files
+        .into_iter()
+        .map(|(p, t)| (p, t.into_bytes()))
+        .collect();
+    files.extend(crate::chart::render_spec(
+        spec,
+        st,
+        crate::chart::OutputFormat::Both,
+    )?);
+    Ok(files)
 }
 
 /// Write `files` under `dir`, each atomically (temporary file, then rename).
-pub fn write_all(dir: &Path, files: &[(String, String)]) -> std::io::Result<()> {
-    let bytes: Vec<(String, Vec<u8>)> = files
-        .iter()
-        .map(|(p, t)| (p.clone(), t.clone().into_bytes()))
-        .collect();
-    write_all_bytes(dir, &bytes)
-}
-
-/// [`write_all`] for binary contents (charts).
-pub fn write_all_bytes(dir: &Path, files: &[(String, Vec<u8>)]) -> std::io::Result<()> {
+pub fn write_all(dir: &Path, files: &[(String, Vec<u8>)]) -> std::io::Result<()> {
     for (rel, text) in files {
         let path = dir.join(rel);
         let parent = path.parent().unwrap_or(dir);
@@ -130,7 +130,7 @@ pub fn run(
     spec_base: &Path,
     shard: Shard,
     progress: &(dyn Fn(u64) + Sync),
-) -> Vec<(String, String)> {
+) -> Result<Vec<(String, Vec<u8>)>, crate::chart::ChartError> {
     let t0 = std::time::Instant::now();
     let st = sweep::run(spec, shard, progress);
     let info = RunInfo {
@@ -166,10 +166,13 @@ pub enum MergeError {
     /// The stored spec no longer validates.
     #[error(transparent)]
     Spec(#[from] crate::spec::SpecError),
+    /// Drawing the charts failed.
+    #[error(transparent)]
+    Chart(#[from] crate::chart::ChartError),
 }
 
 /// Merge the state files of shard folders into the outputs of one unsharded run.
-pub fn merge(dirs: &[PathBuf]) -> Result<Vec<(String, String)>, MergeError> {
+pub fn merge(dirs: &[PathBuf]) -> Result<Vec<(String, Vec<u8>)>, MergeError> {
     let mut parts: Vec<StateFile> = Vec::new();
     for d in dirs {
         let path = d.join(STATE_FILE);
@@ -228,5 +231,5 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Vec<(String, String)>, MergeError> {
         elapsed_s: t0.elapsed().as_secs_f64(),
         threads: rayon::current_num_threads(),
     };
-    Ok(render(&spec, &sf.state, info, &sf))
+    Ok(render(&spec, &sf.state, info, &sf)?)
 }

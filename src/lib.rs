@@ -1,3 +1,4 @@
+pub mod chart;
 pub mod cli;
 pub mod data;
 pub mod design;

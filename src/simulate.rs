@@ -241,7 +241,7 @@ pub fn run(req: &SimRequest) -> Result<Vec<(String, Vec<u8>)>, SimError> {
         },
         "steps": res.steps,
     });
-    let files = vec![
+    let mut files = vec![
         (
             "timeseries.csv".to_string(),
             timeseries_csv(&res).into_bytes(),
@@ -251,7 +251,10 @@ pub fn run(req: &SimRequest) -> Result<Vec<(String, Vec<u8>)>, SimError> {
             (serde_json::to_string_pretty(&summary).expect("json") + "\n").into_bytes(),
         ),
     ];
-    // CHART-HOOK
+    files.extend(
+        crate::chart::timeseries::render(&res, &req.source)
+            .map_err(|e| SimError::Input(e.to_string()))?,
+    );
     Ok(files)
 }
 

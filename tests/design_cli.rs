@@ -33,8 +33,8 @@ fn bpm() -> Command {
     Command::cargo_bin("bpm").unwrap()
 }
 
-/// Every output file under `dir`, with summary.json's run-dependent fields removed.
-fn outputs(dir: &Path) -> BTreeMap<String, String> {
+/// Every output file under `dir` (bytes), with summary.json's run-dependent fields removed.
+fn outputs(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     let mut out = BTreeMap::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
@@ -44,15 +44,17 @@ fn outputs(dir: &Path) -> BTreeMap<String, String> {
                 stack.push(p);
             } else {
                 let rel = p.strip_prefix(dir).unwrap().display().to_string();
-                let mut text = std::fs::read_to_string(&p).unwrap();
+                let mut bytes = std::fs::read(&p).unwrap();
                 if rel == "summary.json" {
-                    text = text
+                    let text = String::from_utf8(bytes).unwrap();
+                    bytes = text
                         .lines()
                         .filter(|l| !l.contains("\"elapsed_s\"") && !l.contains("\"threads\""))
                         .collect::<Vec<_>>()
-                        .join("\n");
+                        .join("\n")
+                        .into_bytes();
                 }
-                out.insert(rel, text);
+                out.insert(rel, bytes);
             }
         }
     }
@@ -141,8 +143,21 @@ fn outputs_are_identical_on_one_and_two_threads_and_sharded() {
     run("1", "one", None);
     run("2", "two", None);
     let one = outputs(&dir.0.join("one"));
-    assert!(one.contains_key("candidates.csv") && one.contains_key("muscles/rank-1.toml"));
-    assert_eq!(one, outputs(&dir.0.join("two")));
+    for f in [
+        "candidates.csv",
+        "muscles/rank-1.toml",
+        "charts/concentric.svg",
+        "charts/concentric.png",
+    ] {
+        assert!(one.contains_key(f), "{f} missing");
+    }
+    let same = |a: &BTreeMap<String, Vec<u8>>, b: &BTreeMap<String, Vec<u8>>| {
+        assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
+        for (k, v) in a {
+            assert!(v == &b[k], "{k} differs");
+        }
+    };
+    same(&one, &outputs(&dir.0.join("two")));
     for k in 1..=3 {
         run(
             if k == 2 { "1" } else { "2" },
@@ -157,7 +172,7 @@ fn outputs_are_identical_on_one_and_two_threads_and_sharded() {
         .arg(dir.0.join("merged"))
         .assert()
         .success();
-    assert_eq!(one, outputs(&dir.0.join("merged")));
+    same(&one, &outputs(&dir.0.join("merged")));
     // A missing shard is refused.
     bpm()
         .args(["merge"])

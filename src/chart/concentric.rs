@@ -1,0 +1,296 @@
+//! The concentric design chart (thesis Fig. 6-1): one vertical axis, the original braid diameter
+//! D_o, shared by two quadrants.
+//!
+//! - Left quadrant (its axis grows to the left, as in the thesis): the contraction (stroke)
+//!   against D_o for each number of fibre turns n.
+//! - Right quadrant: the force against D_o for a set of pressures (at the n of the best
+//!   candidate: the force at a braid angle hardly depends on n, since D = D_o sin θ / sin θ_o).
+//! - The requirement as a vertical line in each quadrant; each chosen candidate as a horizontal
+//!   line through both, labelled with its D_o, n and pressure, and ringed where it reads.
+//!
+//! Which braid angles define stroke and force follows the spec's criterion. Thesis: stroke
+//! L(20°) − L(40°), force at 30° (the thesis chart). Full-stroke: the stroke the sweep judges
+//! depends on the force and so on the pressure, which a per-D_o curve cannot show; the chart draws
+//! the stroke from the rest angle to 40°, L(rest) − L(40°), and the force at the *end* of the
+//! required stroke (where it is smallest), and says so in its subtitle.
+//!
+//! Curves use the force-based model on the frustum geometry with the fixture ratio d/D_o of the
+//! best candidate, the same functions the sweep evaluates.
+
+use super::{
+    Chart, ChartError, ChartKind, Figure, Layout, LineKind, Panel, Series, chosen, cm, force_at,
+    kpa, linspace, longest_run, marked_candidates, nearest, nice_max, pick_values, rank_name, trim,
+    turns, with_value,
+};
+use crate::model::force::Motion;
+use crate::model::geometry;
+use crate::spec::{Criterion, DesignSpec, Mode, MuscleFamily, THESIS_ANGLES};
+use crate::sweep::{Candidate, SweepState};
+
+/// Everything the concentric chart is drawn from. Lengths m, pressures gauge Pa.
+#[derive(Clone, Debug)]
+pub struct ConcentricParams {
+    /// Chart title.
+    pub title: String,
+    /// The muscles.
+    pub family: MuscleFamily,
+    /// Which angles define stroke and force.
+    pub criterion: Criterion,
+    /// Required force, N.
+    pub force_n: f64,
+    /// Required stroke, m.
+    pub stroke_m: f64,
+    /// Friction sign of the force.
+    pub motion: Motion,
+    /// D_o range, m.
+    pub d_o_m: (f64, f64),
+    /// One stroke curve per n.
+    pub turns: Vec<f64>,
+    /// One force curve per pressure, Pa.
+    pub pressures_pa: Vec<f64>,
+    /// Fixture ratio d/D_o of every curve.
+    pub fixture_ratio: f64,
+    /// n of the force curves.
+    pub force_turns: f64,
+    /// Candidates to draw, with their rank (0 = nearest miss).
+    pub candidates: Vec<(usize, Candidate)>,
+    /// Extra subtitle lines.
+    pub notes: Vec<String>,
+}
+
+const SAMPLES: usize = 101;
+
+impl ConcentricParams {
+    /// The chart of a concentric spec and its sweep: every n of the grid (up to 8), about six of
+    /// its pressures plus the best candidate's, the best candidate's d/D_o and n for the force.
+    pub fn from_spec(spec: &DesignSpec, state: &SweepState) -> Result<Self, ChartError> {
+        let Mode::Concentric { force_n, stroke_m } = spec.mode else {
+            return Err(ChartError::NotApplicable {
+                kind: "concentric",
+                why: format!("needs a concentric spec; \"{}\" is isometric", spec.name),
+            });
+        };
+        let g = &spec.grid;
+        let best = chosen(state).map(|(c, _)| c);
+        let mut ns = pick_values(&g.turns, 8);
+        let mut ps = pick_values(&g.pressure_pa, 6);
+        if let Some(b) = best {
+            ns = with_value(ns, b.turns);
+            ps = with_value(ps, b.pressure_pa);
+        }
+        let lo = g.d_o_m.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = g.d_o_m.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let (lo, hi) = if hi > lo {
+            (lo, hi)
+        } else {
+            (0.8 * lo, 1.2 * hi)
+        };
+        Ok(ConcentricParams {
+            title: format!("Concentric design chart — {}", spec.name),
+            family: spec.family.clone(),
+            criterion: spec.criterion,
+            force_n,
+            stroke_m,
+            motion: spec.force_motion,
+            d_o_m: (lo, hi),
+            turns: ns,
+            pressures_pa: ps,
+            fixture_ratio: best.map_or_else(|| nearest(&g.fixture_ratio, 1.0), |b| b.fixture_ratio),
+            force_turns: best.map_or_else(|| g.turns[g.turns.len() / 2], |b| b.turns),
+            candidates: marked_candidates(state, 3, 0.03 * (hi - lo)),
+            notes: Vec::new(),
+        })
+    }
+
+    /// Fig. 6-1 with the thesis's parameters: D_o 0.5–2.5 cm, n = 1…6, 80…280 kPa every 40 kPa,
+    /// thesis criterion, 7 cm / 225 N, and the best n = 3 / 200 kPa candidate of the sweep.
+    pub fn thesis_fig_6_1(spec: &DesignSpec, state: &SweepState) -> Result<Self, ChartError> {
+        let mut p = Self::from_spec(spec, state)?;
+        p.title = "Fig. 6-1  Concentric design chart (thesis example: 7 cm, 225 N)".into();
+        p.d_o_m = (0.005, 0.025);
+        p.turns = (1..=6).map(f64::from).collect();
+        p.pressures_pa = (0..6).map(|i| 80e3 + 40e3 * f64::from(i)).collect();
+        let pick = state
+            .top
+            .items
+            .iter()
+            .position(|c| c.turns == 3.0 && (c.pressure_pa - 200e3).abs() < 1.0);
+        if let Some(i) = pick {
+            let c = state.top.items[i].clone();
+            p.fixture_ratio = c.fixture_ratio;
+            p.force_turns = 3.0;
+            p.candidates = vec![(i + 1, c)];
+        }
+        p.notes
+            .push("The thesis reads D_o ≈ 1.42 cm off its chart for n = 3 at 200 kPa.".into());
+        Ok(p)
+    }
+
+    /// Compute the curves.
+    pub fn chart(&self) -> Result<Chart, ChartError> {
+        let (lo, hi) = self.d_o_m;
+        let ds: Vec<f64> = linspace(lo, hi, SAMPLES).collect();
+        let (rest, end) = match self.criterion {
+            Criterion::Thesis => (THESIS_ANGLES.0, THESIS_ANGLES.2),
+            Criterion::FullStroke { rest_angle } => (rest_angle, THESIS_ANGLES.2),
+        };
+        let r = self.fixture_ratio;
+        let mut left = Vec::new();
+        for (i, &n) in self.turns.iter().enumerate() {
+            let pts = longest_run(ds.iter().map(|&d| {
+                let m = self.family.build(n, d, r * d).ok()?;
+                let a = geometry::frustum_shape(&m, rest).ok()?;
+                let b = geometry::frustum_shape(&m, end).ok()?;
+                Some(((a.length_m - b.length_m) * 100.0, d * 100.0))
+            }));
+            let best = self.candidates.first().is_some_and(|(_, c)| c.turns == n);
+            left.push(Series {
+                label: format!("{}{}", turns(n), if best { " (best)" } else { "" }),
+                points: pts,
+                style: i,
+            });
+        }
+        // Force: at 30° (thesis) or at the end of the required stroke (full-stroke).
+        let nf = self.force_turns;
+        let mut right = Vec::new();
+        for (i, &p) in self.pressures_pa.iter().enumerate() {
+            let pts = longest_run(ds.iter().map(|&d| {
+                let m = self.family.build(nf, d, r * d).ok()?;
+                let f = match self.criterion {
+                    Criterion::Thesis => force_at(&m, THESIS_ANGLES.1, p, self.motion)?,
+                    Criterion::FullStroke { rest_angle } => {
+                        let l0 = geometry::frustum_shape(&m, rest_angle).ok()?.length_m;
+                        let t = geometry::frustum_angle_at_length(&m, l0 - self.stroke_m).ok()?;
+                        force_at(&m, t, p, self.motion)?
+                    }
+                };
+                (f >= 0.0).then_some((f, d * 100.0))
+            }));
+            let best = self
+                .candidates
+                .first()
+                .is_some_and(|(_, c)| (c.pressure_pa - p).abs() < 1e-6 * p);
+            right.push(Series {
+                label: format!("{} kPa{}", kpa(p), if best { " (best)" } else { "" }),
+                points: pts,
+                style: i,
+            });
+        }
+        if left.iter().chain(&right).all(|s| s.points.is_empty()) {
+            return Err(ChartError::NoData(
+                "concentric",
+                format!("no D_o in {}–{} cm gives a valid muscle", cm(lo), cm(hi)),
+            ));
+        }
+        let max_x = |v: &[Series], extra: f64| {
+            v.iter()
+                .flat_map(|s| s.points.iter().map(|p| p.0))
+                .fold(extra, f64::max)
+        };
+        let cands = &self.candidates;
+        let stroke_max = max_x(
+            &left,
+            cands
+                .iter()
+                .filter_map(|(_, c)| c.stroke_m)
+                .fold(self.stroke_m * 1.25, f64::max)
+                * 100.0,
+        );
+        let force_max = max_x(
+            &right,
+            cands
+                .iter()
+                .map(|(_, c)| c.force_n)
+                .fold(self.force_n * 1.25, f64::max),
+        );
+        let y = lo * 100.0..hi * 100.0;
+        let mut lp = Panel::new(
+            "contraction (stroke) [cm]",
+            "D_o [cm]",
+            0.0..nice_max(stroke_max),
+            y.clone(),
+        );
+        lp.x_reversed = true;
+        lp.legend_title = "fibre turns:".into();
+        lp.series = left;
+        lp.line(
+            self.stroke_m * 100.0,
+            true,
+            LineKind::Requirement,
+            Some(format!(
+                "required stroke {} cm",
+                trim(self.stroke_m * 100.0, 2)
+            )),
+        );
+        let mut rp = Panel::new("force [N]", "D_o [cm]", 0.0..nice_max(force_max), y);
+        rp.y_desc = None;
+        rp.legend_title = format!("pressure ({}):", turns(nf));
+        rp.series = right;
+        rp.line(
+            self.force_n,
+            true,
+            LineKind::Requirement,
+            Some(format!("required force {} N", trim(self.force_n, 1))),
+        );
+        for (rank, c) in cands {
+            let label = format!(
+                "{}: D_o = {} cm, {}, {} kPa",
+                rank_name(*rank),
+                cm(c.d_o_m),
+                turns(c.turns),
+                kpa(c.pressure_pa)
+            );
+            let yd = c.d_o_m * 100.0;
+            lp.line(yd, false, LineKind::Candidate, Some(label.clone()));
+            rp.line(yd, false, LineKind::Candidate, Some(label));
+            // Ring the candidate where it reads on the drawn quantities: the stroke between the
+            // drawn angles (its own d/D_o) and the judged force (at 30°, or at the stroke's end).
+            let drawn = self
+                .family
+                .build(c.turns, c.d_o_m, c.end_diameter_m)
+                .ok()
+                .and_then(|m| {
+                    let a = geometry::frustum_shape(&m, rest).ok()?;
+                    let b = geometry::frustum_shape(&m, end).ok()?;
+                    Some(a.length_m - b.length_m)
+                });
+            if let Some(s) = drawn {
+                lp.marks.push((s * 100.0, yd));
+            }
+            rp.marks.push((c.force_n, yd));
+        }
+        let criterion = match self.criterion {
+            Criterion::Thesis => {
+                "thesis criterion: stroke = L(20°) − L(40°), force at 30°".to_string()
+            }
+            Criterion::FullStroke { rest_angle } => format!(
+                "full-stroke criterion: stroke drawn = L({}°) − L(40°); force drawn at the end of the required {} cm stroke (its smallest value)",
+                trim(rest_angle.to_degrees(), 1),
+                trim(self.stroke_m * 100.0, 2)
+            ),
+        };
+        let friction = match self.motion {
+            Motion::Contracting => "friction of a contracting muscle",
+            Motion::Stretching => "friction of a stretched muscle",
+            Motion::Frictionless => "no friction",
+        };
+        Ok(Chart::new(
+            ChartKind::Concentric,
+            Figure {
+                title: self.title.clone(),
+                subtitle: vec![
+                    format!(
+                        "Force-based model, frustum ends, d/D_o = {}, {friction}; {criterion}.",
+                        trim(r, 3)
+                    ),
+                    "Read across: a horizontal line at one D_o meets the stroke of each n on the left and the force at each pressure on the right.".into(),
+                ]
+                .into_iter()
+                .chain(self.notes.iter().cloned())
+                .collect(),
+                layout: Layout::Quadrants,
+                panels: vec![lp, rp],
+            },
+        ))
+    }
+}
