@@ -114,42 +114,27 @@ pub fn nearest_sentence(
 }
 
 fn misses_text(c: &Candidate) -> String {
-    let m = &c.misses;
-    let mut parts = Vec::new();
-    if m.force_n > 0.0 {
-        parts.push(format!("force short by {}", q(m.force_n, Dimension::Force)));
-    }
-    if m.stroke_m > 0.0 {
-        parts.push(format!(
-            "stroke short by {}",
-            q(m.stroke_m, Dimension::Length)
-        ));
-    }
-    if m.stiffness_n_per_m > 0.0 {
-        parts.push(format!(
-            "stiffness off by {} beyond the tolerance",
-            q(m.stiffness_n_per_m, Dimension::Stiffness)
-        ));
-    }
-    if m.pressure_pa > 0.0 {
-        parts.push(format!(
-            "pressure over the limit by {}",
-            q(m.pressure_pa, Dimension::Pressure)
-        ));
-    }
-    if m.length_m > 0.0 {
-        parts.push(format!(
-            "length over the limit by {}",
-            q(m.length_m, Dimension::Length)
-        ));
-    }
-    if m.diameter_m > 0.0 {
-        parts.push(format!(
-            "diameter over the limit by {}",
-            q(m.diameter_m, Dimension::Length)
-        ));
-    }
-    parts.join(", ")
+    // In the order of MISS_KINDS: force, stroke, stiffness, pressure, length, diameter.
+    const PHRASES: [(&str, &str, Dimension); 6] = [
+        ("force short by", "", Dimension::Force),
+        ("stroke short by", "", Dimension::Length),
+        (
+            "stiffness off by",
+            " beyond the tolerance",
+            Dimension::Stiffness,
+        ),
+        ("pressure over the limit by", "", Dimension::Pressure),
+        ("length over the limit by", "", Dimension::Length),
+        ("diameter over the limit by", "", Dimension::Length),
+    ];
+    c.misses
+        .values()
+        .iter()
+        .zip(PHRASES)
+        .filter(|(x, _)| **x > 0.0)
+        .map(|(x, (pre, post, dim))| format!("{pre} {}{post}", q(*x, dim)))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn requirement(spec: &DesignSpec) -> String {

@@ -19,6 +19,20 @@ pub struct Misses {
     pub diameter_m: f64,
 }
 
+impl Misses {
+    /// The shortfalls in the order of [`MISS_KINDS`](super::MISS_KINDS), SI.
+    pub fn values(&self) -> [f64; 6] {
+        [
+            self.force_n,
+            self.stroke_m,
+            self.stiffness_n_per_m,
+            self.pressure_pa,
+            self.length_m,
+            self.diameter_m,
+        ]
+    }
+}
+
 /// An evaluated candidate muscle. Lengths m, forces N, pressures gauge Pa, volumes m³ of free air
 /// (at atmospheric pressure). `None` where a quantity does not apply to the mode.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -90,15 +90,7 @@ impl SweepState {
                 self.top.offer(c, rank_order);
             }
         } else {
-            let m = &c.misses;
-            let missed = [
-                m.force_n,
-                m.stroke_m,
-                m.stiffness_n_per_m,
-                m.pressure_pa,
-                m.length_m,
-                m.diameter_m,
-            ];
+            let missed = c.misses.values();
             for (count, x) in self.miss_counts.iter_mut().zip(missed) {
                 *count += u64::from(x > 0.0);
             }
