@@ -346,7 +346,7 @@ fn progress_bar(total: u64, quiet: bool) -> indicatif::ProgressBar {
     if !quiet && std::io::stderr().is_terminal() {
         bar.set_style(
             indicatif::ProgressStyle::with_template(
-                "{spinner} {msg} [{bar:40}] {percent}% {per_sec} ETA {eta}",
+                "{spinner} {msg} [{bar:40}] {percent}% of {human_len} candidates, ETA {eta}",
             )
             .expect("valid template")
             .progress_chars("=> "),
