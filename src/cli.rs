@@ -36,6 +36,89 @@ pub enum Command {
     Simulate(Box<SimulateArgs>),
     /// Draw one design chart for a spec, or `thesis` to redraw Figs. 6-1 to 6-5.
     Chart(ChartArgs),
+    /// Fit physical parameters of the force-based model to measured isometric forces.
+    Calibrate(CalibrateArgs),
+    /// Predict the force of each row of a CSV with a muscle (adds predicted_force_n, error_pct).
+    Predict(PredictArgs),
+    /// Identify an ARX model (and its transfer function) from a time series.
+    Identify(IdentifyArgs),
+}
+
+/// `bpm calibrate` arguments.
+#[derive(Debug, clap::Args)]
+pub struct CalibrateArgs {
+    /// Measurements: length_cm|length_m, pressure_kpa (gauge), force_n [, n, d_o_cm, end_cm,
+    /// bladder_cm | nominal_length_m, inner_diameter_mm].
+    #[arg(long, value_name = "FILE")]
+    pub data: PathBuf,
+    /// Starting muscle TOML (default: the rows' prototype columns).
+    #[arg(long, value_name = "FILE")]
+    pub muscle: Option<PathBuf>,
+    /// Parameters to fit, e.g. friction,bladder_stiffness (friction, cone, bladder_thickness,
+    /// bladder_stiffness, bladder_diameter, wall, fibre_length, turns).
+    #[arg(long, value_name = "PARAMS")]
+    pub fit: Option<String>,
+    /// Where to write the fitted muscle TOML (a residual chart is written beside it).
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Also write the residuals as CSV.
+    #[arg(long, value_name = "FILE")]
+    pub residuals: Option<PathBuf>,
+    /// Report on stdout as text or JSON.
+    #[arg(long, value_enum, default_value_t = ReportFormatArg::Text)]
+    pub format: ReportFormatArg,
+}
+
+/// `--format` of `bpm calibrate`.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum ReportFormatArg {
+    /// Human-readable report.
+    Text,
+    /// JSON.
+    Json,
+}
+
+/// `bpm predict` arguments.
+#[derive(Debug, clap::Args)]
+pub struct PredictArgs {
+    /// Muscle TOML (optional when the rows carry prototype columns).
+    #[arg(long, value_name = "FILE")]
+    pub muscle: Option<PathBuf>,
+    /// Points: length_cm|length_m, pressure_kpa [, force_n] [, prototype columns].
+    #[arg(long, value_name = "FILE")]
+    pub data: PathBuf,
+    /// Force model.
+    #[arg(long, value_name = "ID", default_value = "force-based")]
+    pub model: String,
+    /// Output CSV (default: stdout).
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+}
+
+/// `bpm identify` arguments.
+#[derive(Debug, clap::Args)]
+pub struct IdentifyArgs {
+    /// Time series CSV (e.g. the timeseries.csv of `bpm simulate`).
+    #[arg(long, value_name = "FILE")]
+    pub data: PathBuf,
+    /// Input column (e.g. pressure_kpa).
+    #[arg(long, value_name = "COL")]
+    pub input: String,
+    /// Output column (e.g. contraction_cm).
+    #[arg(long, value_name = "COL")]
+    pub output: String,
+    /// ARX order.
+    #[arg(long, value_name = "K", default_value_t = 2)]
+    pub order: usize,
+    /// Fraction of the series held out at its end for validation.
+    #[arg(long, value_name = "FRACTION", default_value_t = 0.3)]
+    pub validate: f64,
+    /// Sample time (default: from the t_s column), e.g. "0.01 s".
+    #[arg(long, value_name = "TIME")]
+    pub dt: Option<String>,
+    /// Keep every K-th sample (a 10 ms simulation is best identified at 0.1 s: --decimate 10).
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    pub decimate: usize,
 }
 
 /// `bpm chart` arguments.
@@ -144,6 +227,9 @@ pub struct DesignArgs {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    /// A muscle TOML to build the candidates from, instead of the spec's `design.muscle`.
+    #[arg(long, value_name = "FILE")]
+    pub muscle: Option<PathBuf>,
 }
 
 /// `bpm merge` arguments.
@@ -173,6 +259,10 @@ pub struct ValidateArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = FormatArg::Table)]
     pub format: FormatArg,
+    /// A muscle TOML whose materials (friction, bladder, walls, braid coverage) replace the
+    /// doumit-pet preset's for every row, e.g. one written by `bpm calibrate`.
+    #[arg(long, value_name = "FILE")]
+    pub muscle: Option<PathBuf>,
 }
 
 /// `--format` values.
@@ -231,6 +321,7 @@ struct ValidateRequest {
     concentric: Option<data::Table>,
     models: Vec<ModelId>,
     format: Format,
+    family: Option<crate::spec::MuscleFamily>,
 }
 
 fn parse_models(raw: &[String]) -> Result<Vec<ModelId>, CliError> {
@@ -284,6 +375,15 @@ impl ValidateArgs {
             concentric,
             models,
             format: self.format.into(),
+            family: self
+                .muscle
+                .as_deref()
+                .map(|p| {
+                    crate::muscle_file::load(p)
+                        .map(|m| crate::spec::MuscleFamily::from_muscle(p.display().to_string(), m))
+                })
+                .transpose()
+                .map_err(input)?,
         })
     }
 }
@@ -362,8 +462,13 @@ fn design_one(
     out: &std::path::Path,
     shard: Shard,
     quiet: bool,
+    muscle: Option<&std::path::Path>,
 ) -> Result<PathBuf, CliError> {
-    let spec = crate::spec::parse(file, text, base).map_err(input)?;
+    let mut spec = crate::spec::parse(file, text, base).map_err(input)?;
+    if let Some(path) = muscle {
+        let m = crate::muscle_file::load(path).map_err(input)?;
+        spec.family = crate::spec::MuscleFamily::from_muscle(path.display().to_string(), m);
+    }
     let out = if out.as_os_str().is_empty() {
         PathBuf::from("bpm-out").join(slug(&spec.name))
     } else {
@@ -413,6 +518,7 @@ fn design(args: DesignArgs) -> Result<(), CliError> {
             &out,
             shard,
             args.quiet,
+            args.muscle.as_deref(),
         )?;
         eprintln!("wrote {}", dir.display());
         return Ok(());
@@ -441,7 +547,15 @@ fn design(args: DesignArgs) -> Result<(), CliError> {
                             .join(slug(&spec.name))
                     }
                 };
-                design_one(&text, &file, &base, &out, shard, args.quiet)
+                design_one(
+                    &text,
+                    &file,
+                    &base,
+                    &out,
+                    shard,
+                    args.quiet,
+                    args.muscle.as_deref(),
+                )
             });
         match result {
             Ok(dir) => eprintln!("wrote {}", dir.display()),
@@ -631,18 +745,149 @@ fn chart(args: ChartArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+fn calibrate_error(e: crate::calibrate::CalibrateError) -> CliError {
+    match e {
+        crate::calibrate::CalibrateError::Numerical { .. } => CliError::Internal(e.into()),
+        other => input(other),
+    }
+}
+
+fn read_text(path: &std::path::Path) -> Result<String, CliError> {
+    std::fs::read_to_string(path)
+        .map_err(|e| input(anyhow::anyhow!("{}: cannot read: {e}", path.display())))
+}
+
+fn write_one(path: &std::path::Path, bytes: Vec<u8>) -> Result<(), CliError> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .ok_or_else(|| input(anyhow::anyhow!("{}: not a file name", path.display())))?;
+    crate::design::write_all(dir, &[(name, bytes)]).map_err(|e| {
+        CliError::Internal(anyhow::Error::new(e).context(format!("writing {}", path.display())))
+    })
+}
+
+fn calibrate(args: CalibrateArgs) -> Result<(), CliError> {
+    use crate::calibrate::{self as cal, CalibrationData, CalibrationRequest, Param};
+    let data = CalibrationData::read(&args.data).map_err(calibrate_error)?;
+    let start = args
+        .muscle
+        .as_deref()
+        .map(crate::muscle_file::load)
+        .transpose()
+        .map_err(input)?;
+    let fit = match &args.fit {
+        Some(list) => Param::parse_list(list).map_err(|e| input(anyhow::anyhow!("--fit: {e}")))?,
+        None => data.default_fit(),
+    };
+    let c = cal::calibrate(&data, &CalibrationRequest { start, fit }).map_err(calibrate_error)?;
+    // Everything is rendered before anything is written.
+    let toml = crate::muscle_file::to_toml(&c.muscle, &c.toml_header());
+    let stem = args
+        .out
+        .file_stem()
+        .map_or("calibration".into(), |s| s.to_string_lossy().to_string());
+    let charts = crate::chart::residuals::render(&c, &format!("{stem}-residuals"))
+        .map_err(|e| CliError::Internal(e.into()))?;
+    write_one(&args.out, toml.into_bytes())?;
+    let dir = args
+        .out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."))
+        .to_path_buf();
+    crate::design::write_all(&dir, &charts).map_err(|e| {
+        CliError::Internal(anyhow::Error::new(e).context(format!("writing {}", dir.display())))
+    })?;
+    if let Some(r) = &args.residuals {
+        write_one(r, c.residuals_csv().into_bytes())?;
+    }
+    let text = match args.format {
+        ReportFormatArg::Text => c.report(),
+        ReportFormatArg::Json => {
+            serde_json::to_string_pretty(&c).map_err(|e| CliError::Internal(e.into()))? + "\n"
+        }
+    };
+    write_stdout(&text)?;
+    eprintln!(
+        "wrote {} and {}/{stem}-residuals.{{svg,png}}",
+        args.out.display(),
+        dir.display()
+    );
+    Ok(())
+}
+
+fn predict(args: PredictArgs) -> Result<(), CliError> {
+    let model = ModelId::parse(&args.model).map_err(|e| input(anyhow::anyhow!("--model: {e}")))?;
+    let muscle = args
+        .muscle
+        .as_deref()
+        .map(crate::muscle_file::load)
+        .transpose()
+        .map_err(input)?;
+    let text = read_text(&args.data)?;
+    let out = crate::calibrate::predict_csv(
+        muscle.as_ref(),
+        model,
+        &args.data.display().to_string(),
+        &text,
+    )
+    .map_err(calibrate_error)?;
+    match &args.out {
+        Some(path) => write_one(path, out.into_bytes()),
+        None => write_stdout(&out),
+    }
+}
+
+fn identify(args: IdentifyArgs) -> Result<(), CliError> {
+    use crate::calibrate::identify as id;
+    let dt = args
+        .dt
+        .as_deref()
+        .map(|t| quantity("dt", t, crate::units::Dimension::Time))
+        .transpose()?;
+    if args.decimate == 0 {
+        return Err(input(anyhow::anyhow!(
+            "--decimate: must be at least 1, e.g. --decimate 10"
+        )));
+    }
+    let text = read_text(&args.data)?;
+    let series = id::parse_series(
+        &args.data.display().to_string(),
+        &text,
+        &args.input,
+        &args.output,
+        dt,
+    )
+    .map_err(input)?;
+    let series = series.decimate(args.decimate);
+    let result = id::identify(&series, args.order, Some(args.validate)).map_err(input)?;
+    write_stdout(&result.report())
+}
+
 /// Run a parsed command line.
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Validate(args) => {
             let req = args.into_request()?;
-            let v =
-                validate::validate(req.isometric.as_ref(), req.concentric.as_ref(), &req.models);
+            let v = validate::validate(
+                req.isometric.as_ref(),
+                req.concentric.as_ref(),
+                &req.models,
+                req.family.as_ref(),
+            );
             write_stdout(&req.format.renderer().render(&v))
         }
         Command::Design(args) => design(args),
         Command::Merge(args) => merge(args),
         Command::Simulate(args) => simulate(*args),
         Command::Chart(args) => chart(args),
+        Command::Calibrate(args) => calibrate(args),
+        Command::Predict(args) => predict(args),
+        Command::Identify(args) => identify(args),
     }
 }

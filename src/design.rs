@@ -30,6 +30,10 @@ pub struct StateFile {
     pub spec_text: String,
     /// Which slice this is.
     pub shard: Shard,
+    /// The muscle family the candidates were built from (a `--muscle` may override the spec's).
+    pub family_source: String,
+    /// Its template muscle.
+    pub family: crate::model::Muscle,
     /// The state.
     pub state: SweepState,
 }
@@ -142,6 +146,8 @@ pub fn run(
         spec_base: spec_base.to_path_buf(),
         spec_text: spec.text.clone(),
         shard,
+        family_source: spec.family.source.clone(),
+        family: spec.family.template().clone(),
         state: st,
     };
     render(spec, &state_file.state, info, &state_file)
@@ -197,6 +203,12 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Vec<(String, Vec<u8>)>, MergeError> {
                 first.spec_file, p.spec_file
             )));
         }
+        if p.family != first.family {
+            return Err(MergeError::Mismatch(format!(
+                "{} and {} were built from different muscles ({} and {})",
+                first.spec_file, p.spec_file, first.family_source, p.family_source
+            )));
+        }
         if p.shard.count != count {
             return Err(MergeError::Mismatch(format!(
                 "shards of {} and {} slices cannot be merged",
@@ -212,7 +224,9 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Vec<(String, Vec<u8>)>, MergeError> {
             "need each of the shards 1..={count} exactly once, got {seen:?}"
         )));
     }
-    let spec = crate::spec::parse(&first.spec_file, &first.spec_text, &first.spec_base)?;
+    let mut spec = crate::spec::parse(&first.spec_file, &first.spec_text, &first.spec_base)?;
+    spec.family =
+        crate::spec::MuscleFamily::from_muscle(first.family_source.clone(), first.family.clone());
     let (spec_file, spec_base) = (first.spec_file.clone(), first.spec_base.clone());
     let t0 = std::time::Instant::now();
     let mut parts = parts.into_iter();
@@ -225,6 +239,8 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Vec<(String, Vec<u8>)>, MergeError> {
         spec_base,
         spec_text: spec.text.clone(),
         shard: Shard::ALL,
+        family_source: spec.family.source.clone(),
+        family: spec.family.template().clone(),
         state,
     };
     let info = RunInfo {

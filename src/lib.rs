@@ -1,3 +1,4 @@
+pub mod calibrate;
 pub mod chart;
 pub mod cli;
 pub mod data;

@@ -36,6 +36,7 @@ mod candidate;
 mod concentric;
 mod end_fixture;
 mod isometric;
+pub mod residuals;
 pub mod timeseries;
 
 pub use braid_angle::BraidAngleParams;
@@ -153,6 +154,8 @@ pub enum ChartKind {
     Candidate,
     /// Contraction and pressure against time of a simulation (`bpm simulate`; not a spec chart).
     Simulation,
+    /// Measured and fitted force of a calibration (`bpm calibrate`; not a spec chart).
+    Residuals,
 }
 
 impl ChartKind {
@@ -174,6 +177,7 @@ impl ChartKind {
             ChartKind::EndFixture => "end-fixture",
             ChartKind::Candidate => "candidates",
             ChartKind::Simulation => "simulation",
+            ChartKind::Residuals => "residuals",
         }
     }
 
@@ -247,9 +251,9 @@ impl Chart {
             ChartKind::BraidAngle => BraidAngleParams::from_spec(spec, state)?.chart(),
             ChartKind::EndFixture => EndFixtureParams::from_spec(spec, state)?.chart(),
             ChartKind::Candidate => CandidateParams::from_spec(spec, state)?.chart(),
-            ChartKind::Simulation => Err(ChartError::NotApplicable {
-                kind: "simulation",
-                why: "is drawn by `bpm simulate` from a time series, not from a spec".into(),
+            ChartKind::Simulation | ChartKind::Residuals => Err(ChartError::NotApplicable {
+                kind: kind.name(),
+                why: "is drawn by `bpm simulate` or `bpm calibrate`, not from a spec".into(),
             }),
         }
     }

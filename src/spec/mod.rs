@@ -207,6 +207,11 @@ impl MuscleFamily {
         MuscleFamily { source, template }
     }
 
+    /// The template muscle.
+    pub fn template(&self) -> &Muscle {
+        &self.template
+    }
+
     /// The candidate with `turns` revolutions, original diameter `d_o_m` and fixture `end_m`.
     pub fn build(&self, turns: f64, d_o_m: f64, end_m: f64) -> Result<Muscle, ModelError> {
         let t = &self.template;

@@ -15,6 +15,7 @@
 use crate::data::{Column, Row, Table};
 use crate::model::equilibrium::hanging_equilibrium;
 use crate::model::{GaugePressure, ModelError, ModelId, Motion, Muscle};
+use crate::spec::MuscleFamily;
 
 /// The isometric table columns (`n,d_o_cm,end_cm,pressure_kpa,length_cm[,max_force_n][,bladder_cm]`).
 pub const ISOMETRIC_COLUMNS: [Column; 7] = [
@@ -162,14 +163,29 @@ fn prototype_key(n: f64, d_o_cm: f64, end_cm: f64, bladder_cm: f64) -> String {
     format!("n{n}_D{d_o_cm}_E{end_cm}_B{bladder_cm}")
 }
 
-fn muscle(n: f64, d_o_cm: f64, end_cm: f64, bladder_m: f64) -> Result<Muscle, ModelError> {
-    Muscle::doumit_pet(n, d_o_cm / 100.0, end_cm / 100.0, bladder_m)
+fn muscle(
+    family: Option<&MuscleFamily>,
+    n: f64,
+    d_o_cm: f64,
+    end_cm: f64,
+    bladder_m: f64,
+) -> Result<Muscle, ModelError> {
+    match family {
+        None => Muscle::doumit_pet(n, d_o_cm / 100.0, end_cm / 100.0, bladder_m),
+        // A given muscle lends its materials and braid coverage to each row's geometry.
+        Some(f) => {
+            let mut m = f.build(n, d_o_cm / 100.0, end_cm / 100.0)?;
+            m.bladder.diameter_m = bladder_m;
+            m.validate()?;
+            Ok(m)
+        }
+    }
 }
 
-fn isometric_row(row: &Row, models: &[ModelId]) -> RowResult {
+fn isometric_row(row: &Row, models: &[ModelId], family: Option<&MuscleFamily>) -> RowResult {
     let (n, d_o, end, p_kpa, l_cm) = (v(row, 0), v(row, 1), v(row, 2), v(row, 3), v(row, 4));
     let bladder = row.values[6].map_or(DEFAULT_BLADDER_M, |b| b / 100.0);
-    let m = muscle(n, d_o, end, bladder);
+    let m = muscle(family, n, d_o, end, bladder);
     let predictions = models
         .iter()
         .map(|&id| {
@@ -194,7 +210,7 @@ fn isometric_row(row: &Row, models: &[ModelId]) -> RowResult {
     }
 }
 
-fn concentric_row(row: &Row, models: &[ModelId]) -> RowResult {
+fn concentric_row(row: &Row, models: &[ModelId], family: Option<&MuscleFamily>) -> RowResult {
     let (n, d_o, end, p_kpa, mass, b_cm, l0_cm) = (
         v(row, 0),
         v(row, 1),
@@ -204,7 +220,7 @@ fn concentric_row(row: &Row, models: &[ModelId]) -> RowResult {
         v(row, 5),
         v(row, 6),
     );
-    let m = muscle(n, d_o, end, b_cm / 100.0);
+    let m = muscle(family, n, d_o, end, b_cm / 100.0);
     let predictions = models
         .iter()
         .map(|&id| {
@@ -290,16 +306,29 @@ fn summarise(iso: &[RowResult], con: &[RowResult], id: ModelId) -> Summary {
 }
 
 /// Run `models` on the given tables (either may be absent).
+/// With `family`, each row's muscle takes that family's materials (e.g. a calibrated muscle);
+/// without, the `doumit-pet` preset.
 pub fn validate(
     isometric: Option<&Table>,
     concentric: Option<&Table>,
     models: &[ModelId],
+    family: Option<&MuscleFamily>,
 ) -> Validation {
     let iso: Vec<RowResult> = isometric
-        .map(|t| t.rows.iter().map(|r| isometric_row(r, models)).collect())
+        .map(|t| {
+            t.rows
+                .iter()
+                .map(|r| isometric_row(r, models, family))
+                .collect()
+        })
         .unwrap_or_default();
     let con: Vec<RowResult> = concentric
-        .map(|t| t.rows.iter().map(|r| concentric_row(r, models)).collect())
+        .map(|t| {
+            t.rows
+                .iter()
+                .map(|r| concentric_row(r, models, family))
+                .collect()
+        })
         .unwrap_or_default();
     let summary = models
         .iter()

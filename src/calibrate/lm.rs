@@ -1,0 +1,253 @@
+//! Levenberg–Marquardt with box bounds, for a handful of parameters.
+//!
+//! Minimises ½‖r(x)‖² for residuals r that come from the physics model. Each iteration solves
+//!
+//! [J; √λ D] δ = [−r; 0]   (D = diag‖J_:,i‖, Marquardt's scaling)
+//!
+//! by QR on faer ([`linalg::lstsq`](super::linalg::lstsq)) and projects x + δ onto the bounds.
+//! Why this and not something cleverer:
+//!
+//! - the problems are small (≤ 8 parameters, tens to hundreds of rows) and smooth except for the
+//!   max(F, 0) of a slack muscle, where LM's trust-region behaviour (λ grows when a step fails)
+//!   is what copes with the kink;
+//! - the bounds are physical (friction in 0…1, positive thicknesses, geometry that can still be
+//!   built): projection keeps every trial inside them, and any trial the model cannot evaluate
+//!   (a length the braid no longer reaches, an invalid muscle) is treated like a step that raised
+//!   the cost, so λ grows and the step shrinks back into the valid region. A log/logit transform
+//!   would also keep x inside, but distorts the standard errors, which are wanted in SI;
+//! - the Jacobian is by central differences with a step relative to each parameter's scale
+//!   (h = 10⁻⁵ · scale: the model's root finds are converged to about 10⁻¹³, so the rounding part
+//!   of the error is ~10⁻⁸ and the truncation part ~10⁻¹⁰), one-sided next to a bound or where
+//!   one side cannot be evaluated.
+//!
+//! Variables are scaled internally by `scale` so that every parameter is of order one.
+
+use super::linalg;
+
+/// A bounded least-squares problem. `residuals` returns `None` where the model cannot be
+/// evaluated.
+pub(crate) struct Problem<'a> {
+    /// Lower bounds (SI).
+    pub lower: Vec<f64>,
+    /// Upper bounds (SI).
+    pub upper: Vec<f64>,
+    /// Typical magnitude of each parameter (SI), > 0.
+    pub scale: Vec<f64>,
+    /// r(x).
+    pub residuals: &'a dyn Fn(&[f64]) -> Option<Vec<f64>>,
+}
+
+/// The outcome of [`solve`].
+pub(crate) struct Solution {
+    /// Parameters at the minimum (SI).
+    pub x: Vec<f64>,
+    /// Residuals there.
+    pub r: Vec<f64>,
+    /// Jacobian there, row-major m × p, in SI units of the parameters.
+    pub jacobian: Vec<Vec<f64>>,
+    /// Iterations taken.
+    pub iterations: usize,
+    /// Whether a convergence test was met (otherwise the iteration limit was hit).
+    pub converged: bool,
+    /// Parameters whose Jacobian column could not be evaluated on either side.
+    pub blind: Vec<usize>,
+}
+
+fn cost(r: &[f64]) -> f64 {
+    r.iter().map(|v| v * v).sum()
+}
+
+impl Problem<'_> {
+    fn project(&self, x: &mut [f64]) {
+        for (i, v) in x.iter_mut().enumerate() {
+            *v = v.clamp(self.lower[i], self.upper[i]);
+        }
+    }
+
+    /// Central-difference Jacobian at x (r0 = r(x)); returns it and the blind columns.
+    fn jacobian(&self, x: &[f64], r0: &[f64]) -> (Vec<Vec<f64>>, Vec<usize>) {
+        let m = r0.len();
+        let p = x.len();
+        let mut jac = vec![vec![0.0; p]; m];
+        let mut blind = Vec::new();
+        for i in 0..p {
+            let h = 1e-5 * self.scale[i];
+            let eval = |dx: f64| {
+                let mut xt = x.to_vec();
+                xt[i] += dx;
+                if xt[i] < self.lower[i] || xt[i] > self.upper[i] {
+                    return None;
+                }
+                (self.residuals)(&xt)
+            };
+            let plus = eval(h);
+            let minus = eval(-h);
+            let col: Option<Vec<f64>> = match (plus, minus) {
+                (Some(a), Some(b)) => {
+                    Some(a.iter().zip(&b).map(|(a, b)| (a - b) / (2.0 * h)).collect())
+                }
+                (Some(a), None) => Some(a.iter().zip(r0).map(|(a, b)| (a - b) / h).collect()),
+                (None, Some(b)) => Some(r0.iter().zip(&b).map(|(a, b)| (a - b) / h).collect()),
+                (None, None) => None,
+            };
+            match col {
+                Some(c) => {
+                    for (row, v) in jac.iter_mut().zip(c) {
+                        row[i] = v;
+                    }
+                }
+                None => blind.push(i),
+            }
+        }
+        (jac, blind)
+    }
+}
+
+/// Minimise ‖r(x)‖² from `x0` (projected onto the bounds). Errors if r(x0) cannot be evaluated.
+pub(crate) fn solve(pb: &Problem<'_>, x0: &[f64], max_iterations: usize) -> Option<Solution> {
+    let p = x0.len();
+    let mut x = x0.to_vec();
+    pb.project(&mut x);
+    let mut r = (pb.residuals)(&x)?;
+    let m = r.len();
+    let mut c = cost(&r);
+    let mut lambda: f64 = 1e-3;
+    let mut iterations = 0;
+    let mut converged = false;
+    let (mut jac, mut blind) = pb.jacobian(&x, &r);
+    while iterations < max_iterations {
+        iterations += 1;
+        if c == 0.0 {
+            converged = true;
+            break;
+        }
+        // Scaled Jacobian: columns in units of each parameter's scale.
+        let js: Vec<Vec<f64>> = jac
+            .iter()
+            .map(|row| row.iter().zip(&pb.scale).map(|(v, s)| v * s).collect())
+            .collect();
+        let norms: Vec<f64> = (0..p)
+            .map(|i| js.iter().map(|row| row[i] * row[i]).sum::<f64>().sqrt())
+            .collect();
+        let nmax = norms.iter().cloned().fold(0.0, f64::max);
+        if nmax == 0.0 {
+            converged = true; // nothing moves the residuals
+            break;
+        }
+        // Gradient test (scaled): ‖Jᵀr‖∞ relative to ‖J‖‖r‖.
+        let grad: Vec<f64> = (0..p)
+            .map(|i| js.iter().zip(&r).map(|(row, ri)| row[i] * ri).sum::<f64>())
+            .collect();
+        let gmax = grad.iter().map(|g| g.abs()).fold(0.0, f64::max);
+        if gmax <= 1e-12 * nmax * c.sqrt() {
+            converged = true;
+            break;
+        }
+        let diag: Vec<f64> = norms.iter().map(|n| n.max(1e-9 * nmax)).collect();
+        let mut accepted = false;
+        let mut small_step = false;
+        while lambda < 1e12 {
+            let sl = lambda.sqrt();
+            let mut a = js.clone();
+            for (i, d) in diag.iter().enumerate() {
+                let mut row = vec![0.0; p];
+                row[i] = sl * d;
+                a.push(row);
+            }
+            let mut b: Vec<f64> = r.iter().map(|v| -v).collect();
+            b.extend(std::iter::repeat_n(0.0, p));
+            let Some(delta) = linalg::lstsq(&a, p, &b) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let mut xt: Vec<f64> = x
+                .iter()
+                .zip(&delta)
+                .zip(&pb.scale)
+                .map(|((xi, di), s)| xi + di * s)
+                .collect();
+            pb.project(&mut xt);
+            let step: f64 = xt
+                .iter()
+                .zip(&x)
+                .zip(&pb.scale)
+                .map(|((a, b), s)| ((a - b) / s).abs())
+                .fold(0.0, f64::max);
+            if step < 1e-12 {
+                small_step = true;
+                break;
+            }
+            match (pb.residuals)(&xt) {
+                Some(rt) if rt.len() == m && cost(&rt) < c => {
+                    let ct = cost(&rt);
+                    let rel = (c - ct) / c;
+                    x = xt;
+                    r = rt;
+                    c = ct;
+                    lambda = (lambda / 10.0).max(1e-12);
+                    accepted = true;
+                    if rel < 1e-14 || step < 1e-10 {
+                        small_step = true;
+                    }
+                    break;
+                }
+                _ => lambda *= 10.0,
+            }
+        }
+        if accepted {
+            (jac, blind) = pb.jacobian(&x, &r);
+        }
+        if small_step || !accepted {
+            converged = true;
+            break;
+        }
+    }
+    Some(Solution {
+        x,
+        r,
+        jacobian: jac,
+        iterations,
+        converged,
+        blind,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fits_an_exponential_and_respects_bounds() {
+        // r_i = a exp(−b t_i) − y_i with a = 2, b = 0.7.
+        let t: Vec<f64> = (0..20).map(|i| i as f64 * 0.25).collect();
+        let y: Vec<f64> = t.iter().map(|t| 2.0 * (-0.7 * t).exp()).collect();
+        let f = |x: &[f64]| -> Option<Vec<f64>> {
+            Some(
+                t.iter()
+                    .zip(&y)
+                    .map(|(t, y)| x[0] * (-x[1] * t).exp() - y)
+                    .collect(),
+            )
+        };
+        let pb = Problem {
+            lower: vec![0.0, 0.0],
+            upper: vec![10.0, 10.0],
+            scale: vec![1.0, 1.0],
+            residuals: &f,
+        };
+        let s = solve(&pb, &[1.0, 0.1], 200).unwrap();
+        assert!(s.converged);
+        assert!(
+            (s.x[0] - 2.0).abs() < 1e-8 && (s.x[1] - 0.7).abs() < 1e-8,
+            "{:?}",
+            s.x
+        );
+        // With b capped at 0.5 the fit stops on the bound.
+        let pb = Problem {
+            upper: vec![10.0, 0.5],
+            ..pb
+        };
+        let s = solve(&pb, &[1.0, 0.1], 200).unwrap();
+        assert_eq!(s.x[1], 0.5);
+    }
+}

@@ -1,0 +1,112 @@
+//! `bpm predict`: a muscle's force at the rows of a table, written back next to the input.
+//!
+//! The output keeps every input column in its order and adds `predicted_force_n` (the model's
+//! isometric force, friction opposing the inflation, clipped at zero as in the calibration: a slack
+//! muscle cannot push) and, when the table has a measured force (`force_n` or `max_force_n`),
+//! `error_pct` = 100 (predicted − measured) / measured, left empty where the measured force is
+//! empty or zero (a percentage of zero is not a number).
+
+use super::CalibrateError;
+use super::table::{InputRow, parse_rows};
+use crate::model::{GaugePressure, ModelId, Motion, Muscle};
+
+/// Name of the added prediction column.
+pub const PREDICTED_COLUMN: &str = "predicted_force_n";
+/// Name of the added error column.
+pub const ERROR_COLUMN: &str = "error_pct";
+
+/// Predict the force of every row of the CSV `text` (from `source`) with `model`.
+///
+/// Each row's muscle is `muscle` when given, otherwise the row's prototype columns
+/// (`n,d_o_cm,end_cm[,bladder_cm]` → `doumit-pet`, or `nominal_length_m,inner_diameter_mm` →
+/// [`commercial_start`](super::commercial_start)). Returns the CSV text of the input with the
+/// added columns. A row the model cannot evaluate (a length the braid cannot reach) is an error
+/// naming the row.
+pub fn predict_csv(
+    muscle: Option<&Muscle>,
+    model: ModelId,
+    source: &str,
+    text: &str,
+) -> Result<String, CalibrateError> {
+    let (table, rows, has_force) = parse_rows(source, text, false)?;
+    let mut cache: Vec<(String, Muscle)> = Vec::new();
+    let mut predicted = Vec::with_capacity(rows.len());
+    for r in &rows {
+        let m = row_muscle(muscle, r, source, &mut cache)?;
+        let f = model
+            .model()
+            .force_at_length(
+                &m,
+                r.length_m,
+                GaugePressure(r.pressure_pa),
+                Motion::Contracting,
+            )
+            .map_err(|e| CalibrateError::Predict {
+                file: source.to_string(),
+                row: r.row,
+                model: model.as_str().to_string(),
+                length_cm: r.length_m * 100.0,
+                source: e,
+            })?;
+        predicted.push(f.max(0.0));
+    }
+    let mut w = csv::WriterBuilder::new().from_writer(Vec::new());
+    let write_err = |e: csv::Error| CalibrateError::Numerical {
+        file: source.to_string(),
+        message: format!("cannot write the CSV: {e}"),
+    };
+    let mut header: Vec<&str> = table.rows[0]
+        .cells
+        .iter()
+        .map(|(h, _)| h.as_str())
+        .collect();
+    header.push(PREDICTED_COLUMN);
+    if has_force {
+        header.push(ERROR_COLUMN);
+    }
+    w.write_record(&header).map_err(write_err)?;
+    for ((t, r), f) in table.rows.iter().zip(&rows).zip(&predicted) {
+        let mut rec: Vec<String> = t.cells.iter().map(|(_, v)| v.clone()).collect();
+        rec.push(format!("{f:.3}"));
+        if has_force {
+            rec.push(match r.force_n {
+                Some(y) if y != 0.0 => format!("{:.3}", 100.0 * (f - y) / y),
+                _ => String::new(),
+            });
+        }
+        w.write_record(&rec).map_err(write_err)?;
+    }
+    let bytes = w.into_inner().map_err(|e| CalibrateError::Numerical {
+        file: source.to_string(),
+        message: format!("cannot write the CSV: {e}"),
+    })?;
+    Ok(String::from_utf8(bytes).expect("CSV of UTF-8 cells is UTF-8"))
+}
+
+fn row_muscle(
+    muscle: Option<&Muscle>,
+    r: &InputRow,
+    source: &str,
+    cache: &mut Vec<(String, Muscle)>,
+) -> Result<Muscle, CalibrateError> {
+    if let Some(m) = muscle {
+        return Ok(m.clone());
+    }
+    let Some(p) = &r.prototype else {
+        return Err(CalibrateError::NoStart {
+            file: source.to_string(),
+        });
+    };
+    let key = p.key();
+    if let Some((_, m)) = cache.iter().find(|(k, _)| *k == key) {
+        return Ok(m.clone());
+    }
+    let m = p.muscle().map_err(|e| CalibrateError::Prototype {
+        file: source.to_string(),
+        row: r.row,
+        prototype: key.clone(),
+        source: e,
+    })?;
+    cache.push((key, m.clone()));
+    Ok(m)
+}

@@ -1,0 +1,125 @@
+//! Starting muscles: thesis prototypes from per-row columns, and commercial muscles known only by
+//! their size.
+
+use crate::model::muscle::{PET_FILAMENT_M, THETA_O};
+use crate::model::{ModelError, Muscle};
+use std::fmt::Write;
+
+/// Bladder diameter of a row that has prototype columns but no `bladder_cm`, m (the thesis's
+/// B2.0, as `bpm validate` assumes).
+pub const DEFAULT_BLADDER_M: f64 = crate::validate::DEFAULT_BLADDER_M;
+
+/// Bladder wall thickness assumed for a commercial muscle, m (the butyl tube of the preset).
+pub const COMMERCIAL_BLADDER_THICKNESS_M: f64 = 1.0e-3;
+
+/// The starting muscle of a commercial muscle known only by its nominal length and inner
+/// diameter (lengths in m).
+///
+/// The braid is the `doumit-pet` preset's (PET bands, 12° coverage, walls, friction 0.2) made to
+/// size: the bladder is a butyl tube of the inner diameter with the preset's 1 mm wall, so its
+/// outer diameter is B = ID + 2 t_b; the braid sits on it with no slack, so the braid's
+/// mid-surface diameter at the braid angle as made (θ_o = 20°) is D_o = B + t_f (the model
+/// presses the bladder against the braid's inner face, D − t_f); its length there is the nominal
+/// length, L_o = L_y cos θ_o, which fixes the turns n = L_o tan θ_o / (π D_o) (4-1, 4-2). The
+/// bladder is as long as the muscle. The end fixture defaults to the bladder's outer diameter
+/// (a plug inside the tube). A real commercial braid is made at another angle with another
+/// weave: that is what fitting `fibre_length` and `turns` finds.
+pub fn commercial_start(
+    nominal_length_m: f64,
+    inner_diameter_m: f64,
+    end_m: Option<f64>,
+) -> Result<Muscle, ModelError> {
+    crate::model::positive("nominal_length_m", nominal_length_m)?;
+    crate::model::positive("inner_diameter_m", inner_diameter_m)?;
+    let bladder = inner_diameter_m + 2.0 * COMMERCIAL_BLADDER_THICKNESS_M;
+    let d_o = bladder + 2.0 * PET_FILAMENT_M;
+    let turns = nominal_length_m * THETA_O.tan() / (std::f64::consts::PI * d_o);
+    let mut m = Muscle::doumit_pet(turns, d_o, end_m.unwrap_or(bladder), bladder)?;
+    m.bladder.thickness_m = COMMERCIAL_BLADDER_THICKNESS_M;
+    m.bladder.length_m = nominal_length_m;
+    m.validate()?;
+    Ok(m)
+}
+
+/// A number for a key: rounded to 10⁻⁶ so that unit conversions leave no binary residue.
+fn short(v: f64) -> String {
+    let r = (v * 1e6).round() / 1e6;
+    format!("{r}")
+}
+
+/// Where a row's starting muscle comes from when no muscle is given. Lengths in m.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Prototype {
+    /// A thesis prototype: [`Muscle::doumit_pet`]`(turns, d_o_m, end_m, bladder_m)`.
+    Thesis {
+        /// Fibre revolutions n.
+        turns: f64,
+        /// Braid diameter at 20°, m.
+        d_o_m: f64,
+        /// End fixture diameter, m.
+        end_m: f64,
+        /// Bladder outer diameter, m.
+        bladder_m: f64,
+    },
+    /// A commercial muscle of unknown braid: [`commercial_start`].
+    Commercial {
+        /// Nominal (rest) length, m.
+        nominal_length_m: f64,
+        /// Inner diameter of the bladder, m.
+        inner_diameter_m: f64,
+        /// End fixture diameter, m, if given.
+        end_m: Option<f64>,
+    },
+}
+
+impl Prototype {
+    /// A short key for reports, e.g. `n2_D1.9_E2.5_B2` or `L20_ID8mm`.
+    pub fn key(&self) -> String {
+        match self {
+            Prototype::Thesis {
+                turns,
+                d_o_m,
+                end_m,
+                bladder_m,
+            } => format!(
+                "n{}_D{}_E{}_B{}",
+                short(*turns),
+                short(d_o_m * 100.0),
+                short(end_m * 100.0),
+                short(bladder_m * 100.0)
+            ),
+            Prototype::Commercial {
+                nominal_length_m,
+                inner_diameter_m,
+                end_m,
+            } => {
+                let mut k = format!(
+                    "L{}_ID{}mm",
+                    short(nominal_length_m * 100.0),
+                    short(inner_diameter_m * 1e3)
+                );
+                if let Some(e) = end_m {
+                    let _ = write!(k, "_E{}", short(e * 100.0));
+                }
+                k
+            }
+        }
+    }
+
+    /// The starting muscle of the prototype.
+    pub fn muscle(&self) -> Result<Muscle, ModelError> {
+        match *self {
+            Prototype::Thesis {
+                turns,
+                d_o_m,
+                end_m,
+                bladder_m,
+            } => Muscle::doumit_pet(turns, d_o_m, end_m, bladder_m),
+            Prototype::Commercial {
+                nominal_length_m,
+                inner_diameter_m,
+                end_m,
+            } => commercial_start(nominal_length_m, inner_diameter_m, end_m),
+        }
+    }
+}

@@ -1,0 +1,257 @@
+//! Calibration and prediction tables: the CSV columns, read with errors that name the file, the
+//! row and the column.
+//!
+//! Columns: `length_cm` or `length_m`; `pressure_kpa` (gauge); `force_n` (or `max_force_n`, the
+//! thesis tables' name; required to calibrate, optional to predict); optional per-row prototype
+//! columns `n, d_o_cm, end_cm[, bladder_cm]` or `nominal_length_m, inner_diameter_mm[, end_cm]`.
+//! Other columns are carried along (`bpm predict` writes them back).
+
+use super::start::DEFAULT_BLADDER_M;
+use super::{CalibrateError, Param, Prototype};
+use crate::data::{self, Column, DataError};
+
+/// One isometric measurement. SI.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Point {
+    /// 1-based data row of the source table.
+    pub row: usize,
+    /// Overall muscle length, m.
+    pub length_m: f64,
+    /// Gauge pressure, Pa.
+    pub pressure_pa: f64,
+    /// Measured force, N.
+    pub force_n: f64,
+    /// The row's prototype columns, if any.
+    pub prototype: Option<Prototype>,
+}
+
+/// A calibration table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CalibrationData {
+    /// Source name (file path).
+    pub source: String,
+    /// Rows in file order.
+    pub points: Vec<Point>,
+}
+
+/// The columns a calibration or prediction table may have.
+const COLUMNS: [Column; 11] = [
+    col("length_cm", "31.0"),
+    col("length_m", "0.31"),
+    col("pressure_kpa", "207"),
+    col("force_n", "561"),
+    col("max_force_n", "561"),
+    col("n", "2"),
+    col("d_o_cm", "1.9"),
+    col("end_cm", "1.3"),
+    col("bladder_cm", "2.0"),
+    col("nominal_length_m", "0.20"),
+    col("inner_diameter_mm", "8"),
+];
+
+const fn col(name: &'static str, example: &'static str) -> Column {
+    Column {
+        name,
+        example,
+        required: false,
+    }
+}
+
+/// A parsed input row (force optional).
+pub(super) struct InputRow {
+    pub row: usize,
+    pub length_m: f64,
+    pub pressure_pa: f64,
+    pub force_n: Option<f64>,
+    pub prototype: Option<Prototype>,
+}
+
+/// Parse a calibration or prediction table; returns the raw table and the typed rows.
+pub(super) fn parse_rows(
+    source: &str,
+    text: &str,
+    require_force: bool,
+) -> Result<(data::Table, Vec<InputRow>, bool), CalibrateError> {
+    let table = data::parse_table(source, text, &COLUMNS)?;
+    // parse_table returns at least one row, and every row carries the whole header.
+    let header: Vec<String> = table.rows[0].cells.iter().map(|(h, _)| h.clone()).collect();
+    let has = |name: &str| header.iter().any(|h| h == name);
+    let missing = |column: &str, required: &str| {
+        CalibrateError::Data(DataError::MissingColumn {
+            file: source.to_string(),
+            column: column.to_string(),
+            required: required.to_string(),
+            found: header.join(","),
+        })
+    };
+    let required = if require_force {
+        "length_cm (or length_m), pressure_kpa, force_n (or max_force_n)"
+    } else {
+        "length_cm (or length_m), pressure_kpa"
+    };
+    if !has("length_cm") && !has("length_m") {
+        return Err(missing("length_cm", required));
+    }
+    if !has("pressure_kpa") {
+        return Err(missing("pressure_kpa", required));
+    }
+    let force_col = if has("force_n") {
+        Some(3)
+    } else if has("max_force_n") {
+        Some(4)
+    } else {
+        None
+    };
+    if require_force && force_col.is_none() {
+        return Err(missing("force_n", required));
+    }
+    let thesis = ["n", "d_o_cm", "end_cm"].iter().any(|c| has(c));
+    let commercial = has("nominal_length_m") || has("inner_diameter_mm");
+    let file = source.to_string();
+    let mut rows = Vec::with_capacity(table.rows.len());
+    for r in &table.rows {
+        let v = |i: usize| r.values[i];
+        let need = |i: usize| {
+            v(i).ok_or_else(|| CalibrateError::Row {
+                file: file.clone(),
+                row: r.row,
+                message: format!(
+                    "column \"{}\" is empty (e.g. {})",
+                    COLUMNS[i].name, COLUMNS[i].example
+                ),
+            })
+        };
+        let range = |i: usize, value: f64, expected: &str| CalibrateError::OutOfRange {
+            file: file.clone(),
+            row: r.row,
+            column: COLUMNS[i].name.to_string(),
+            value,
+            expected: expected.to_string(),
+        };
+        let (length_m, li, lraw) = match (v(1), v(0)) {
+            (Some(m), _) => (m, 1, m),
+            (None, Some(cm)) => (cm / 100.0, 0, cm),
+            (None, None) => {
+                return Err(CalibrateError::Row {
+                    file: file.clone(),
+                    row: r.row,
+                    message:
+                        "no length: column \"length_cm\" (or \"length_m\") is empty (e.g. 31.0)"
+                            .into(),
+                });
+            }
+        };
+        if length_m <= 0.0 {
+            return Err(range(li, lraw, "a length > 0"));
+        }
+        let p_kpa = need(2)?;
+        if p_kpa < 0.0 {
+            return Err(range(2, p_kpa, "a gauge pressure ≥ 0 kPa"));
+        }
+        let force_n = match force_col {
+            Some(i) if require_force => Some(need(i)?),
+            Some(i) => v(i),
+            None => None,
+        };
+        let positive = |i: usize| -> Result<f64, CalibrateError> {
+            let x = need(i)?;
+            if x > 0.0 {
+                Ok(x)
+            } else {
+                Err(range(i, x, "a value > 0"))
+            }
+        };
+        let prototype = if thesis {
+            let bladder_m = match v(8) {
+                Some(b) if b > 0.0 => b / 100.0,
+                Some(b) => return Err(range(8, b, "a diameter > 0 cm")),
+                None => DEFAULT_BLADDER_M,
+            };
+            Some(Prototype::Thesis {
+                turns: positive(5)?,
+                d_o_m: positive(6)? / 100.0,
+                end_m: positive(7)? / 100.0,
+                bladder_m,
+            })
+        } else if commercial {
+            let end_m = match v(7) {
+                Some(e) if e > 0.0 => Some(e / 100.0),
+                Some(e) => return Err(range(7, e, "a diameter > 0 cm")),
+                None => None,
+            };
+            Some(Prototype::Commercial {
+                nominal_length_m: positive(9)?,
+                inner_diameter_m: positive(10)? / 1e3,
+                end_m,
+            })
+        } else {
+            None
+        };
+        rows.push(InputRow {
+            row: r.row,
+            length_m,
+            pressure_pa: p_kpa * 1e3,
+            force_n,
+            prototype,
+        });
+    }
+    Ok((table, rows, force_col.is_some()))
+}
+
+impl CalibrationData {
+    /// Parse a calibration CSV (`source` names it in errors).
+    pub fn parse(source: &str, text: &str) -> Result<CalibrationData, CalibrateError> {
+        let (_, rows, _) = parse_rows(source, text, true)?;
+        Ok(CalibrationData {
+            source: source.to_string(),
+            points: rows
+                .into_iter()
+                .map(|r| Point {
+                    row: r.row,
+                    length_m: r.length_m,
+                    pressure_pa: r.pressure_pa,
+                    force_n: r.force_n.unwrap_or(0.0),
+                    prototype: r.prototype,
+                })
+                .collect(),
+        })
+    }
+
+    /// Read and parse a calibration CSV file.
+    pub fn read(path: &std::path::Path) -> Result<CalibrationData, CalibrateError> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| DataError::Unreadable {
+            file: name.clone(),
+            reason: e.to_string(),
+        })?;
+        CalibrationData::parse(&name, &text)
+    }
+
+    /// The rows whose prototype key satisfies `keep` (rows without a prototype have key "").
+    pub fn filter(&self, keep: impl Fn(&str) -> bool) -> CalibrationData {
+        CalibrationData {
+            source: self.source.clone(),
+            points: self
+                .points
+                .iter()
+                .filter(|p| keep(&p.prototype.as_ref().map(Prototype::key).unwrap_or_default()))
+                .cloned()
+                .collect(),
+        }
+    }
+
+    /// The parameters to fit when none are asked for: for a commercial muscle (rows with
+    /// `nominal_length_m`) its unknown braid and friction (`fibre_length,turns,friction`),
+    /// otherwise the one constant the preset does not measure (`friction`).
+    pub fn default_fit(&self) -> Vec<Param> {
+        if self
+            .points
+            .iter()
+            .any(|p| matches!(p.prototype, Some(Prototype::Commercial { .. })))
+        {
+            vec![Param::FibreLength, Param::Turns, Param::Friction]
+        } else {
+            vec![Param::Friction]
+        }
+    }
+}
