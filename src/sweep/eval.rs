@@ -159,7 +159,7 @@ fn concentric_shapes(spec: &DesignSpec, m: &Muscle) -> Result<Stroke, ModelError
 pub fn eval_cell(
     spec: &DesignSpec,
     cell: u64,
-    sink: &mut impl FnMut(Candidate),
+    sink: &mut impl FnMut(&Candidate),
 ) -> Result<(), ModelError> {
     let (turns, d_o, ratio) = spec.grid.cell(cell);
     let m = spec.family.build(turns, d_o, ratio * d_o)?;
@@ -179,7 +179,7 @@ pub fn eval_cell(
                 c.max_diameter_m = s.end.diameter_m.max(s.rest.diameter_m) + m.braid.thickness_m;
                 c.air_m3 = free_air(s.rest.gas_volume_m3, s.end.gas_volume_m3, p);
                 finish(spec, &mut c);
-                sink(c);
+                sink(&c);
             }
         }
         Mode::Isometric { .. } => eval_isometric(spec, &m, cell, sink)?,
@@ -191,7 +191,7 @@ fn eval_isometric(
     spec: &DesignSpec,
     m: &Muscle,
     cell: u64,
-    sink: &mut impl FnMut(Candidate),
+    sink: &mut impl FnMut(&Candidate),
 ) -> Result<(), ModelError> {
     let (turns, d_o, ratio) = spec.grid.cell(cell);
     let np = spec.grid.pressure_pa.len() as u64;
@@ -244,7 +244,7 @@ fn eval_isometric(
         if let Some(mut c) = best {
             c.force_min_n = Some(f_min);
             c.force_max_n = Some(f_max);
-            sink(c);
+            sink(&c);
         }
     }
     Ok(())

@@ -79,23 +79,24 @@ impl SweepState {
         }
     }
 
-    fn offer(&mut self, c: Candidate) {
+    /// Count a candidate and keep a copy only if it enters a list (most do not).
+    fn offer(&mut self, c: &Candidate) {
         self.evaluated += 1;
         if c.feasible() {
             self.feasible += 1;
-            if self.pareto.admits(&c) {
+            if self.pareto.admits(c) {
                 self.pareto.offer(c.clone());
             }
-            if self.top.admits(&c, rank_order) {
-                self.top.offer(c, rank_order);
+            if self.top.admits(c, rank_order) {
+                self.top.offer(c.clone(), rank_order);
             }
         } else {
             let missed = c.misses.values();
             for (count, x) in self.miss_counts.iter_mut().zip(missed) {
                 *count += u64::from(x > 0.0);
             }
-            if self.misses.admits(&c, miss_order) {
-                self.misses.offer(c, miss_order);
+            if self.misses.admits(c, miss_order) {
+                self.misses.offer(c.clone(), miss_order);
             }
         }
     }
