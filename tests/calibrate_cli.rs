@@ -1,30 +1,12 @@
 //! `bpm calibrate`, `bpm predict` and `bpm identify` end to end, and a calibrated muscle used by
 //! the other commands.
 
-use assert_cmd::Command;
+mod common;
+
+use common::{TempDir, bpm};
 use predicates::prelude::*;
-use std::path::PathBuf;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
-
-fn bpm() -> Command {
-    Command::cargo_bin("bpm").unwrap()
-}
-
-struct TempDir(PathBuf);
-impl TempDir {
-    fn new(tag: &str) -> TempDir {
-        let p = std::env::temp_dir().join(format!("bpm-cal-test-{tag}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&p);
-        std::fs::create_dir_all(&p).unwrap();
-        TempDir(p)
-    }
-}
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
 
 fn fixture(name: &str) -> String {
     format!("{ROOT}/tests/data/calibration/{name}")

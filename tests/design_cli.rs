@@ -1,36 +1,19 @@
 //! `bpm design` and `bpm merge` end to end: the thesis examples, determinism, sharding, and a
 //! dozen broken specs.
 
-use assert_cmd::Command;
 use bpm_design::spec;
 use bpm_design::sweep::{self, Shard};
+mod common;
+
+use common::{TempDir, bpm};
 use predicates::prelude::*;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
 fn spec_text(name: &str) -> String {
     std::fs::read_to_string(Path::new(ROOT).join("specs").join(name)).unwrap()
-}
-
-struct TempDir(PathBuf);
-impl TempDir {
-    fn new(tag: &str) -> TempDir {
-        let p = std::env::temp_dir().join(format!("bpm-design-test-{tag}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&p);
-        std::fs::create_dir_all(&p).unwrap();
-        TempDir(p)
-    }
-}
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn bpm() -> Command {
-    Command::cargo_bin("bpm").unwrap()
 }
 
 /// Every output file under `dir` (bytes), with summary.json's run-dependent fields removed.

@@ -1,11 +1,13 @@
 //! `bpm simulate` against the thesis's measurements (Fig. 3-8, section 7.6) and physics checks.
 
-use assert_cmd::Command;
 use bpm_design::model::dynamics::{Phase, PhaseKind, SimConfig, simulate, tank};
 use bpm_design::model::equilibrium::hanging_equilibrium;
 use bpm_design::model::valve::{R_AIR, flow_constant};
 use bpm_design::model::{ATMOSPHERE_PA, AbsolutePressure, GaugePressure, ModelId, Muscle};
 use bpm_design::simulate::AreaBasis;
+mod common;
+
+use common::bpm;
 use predicates::prelude::*;
 
 fn fig_3_8(supply_kpa: f64, basis: AreaBasis) -> SimConfig {
@@ -174,10 +176,6 @@ fn tank_test_matches_the_constant_volume_solution() {
         "{}",
         s.last().unwrap().pressure_pa
     );
-}
-
-fn bpm() -> Command {
-    Command::cargo_bin("bpm").unwrap()
 }
 
 #[test]

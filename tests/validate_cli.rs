@@ -1,13 +1,11 @@
 //! `bpm validate` end to end: the acceptance figures on the shipped thesis data, and bad input.
 
-use assert_cmd::Command;
+mod common;
+
+use common::{TempDir, bpm};
 use predicates::prelude::*;
 use serde_json::Value;
 use std::io::Write;
-
-fn bpm() -> Command {
-    Command::cargo_bin("bpm").unwrap()
-}
 
 fn validate_json(args: &[&str]) -> Value {
     let out = bpm()
@@ -24,33 +22,14 @@ fn validate_json(args: &[&str]) -> Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
-fn temp_csv(name: &str, text: &str) -> (tempdir::Dir, std::path::PathBuf) {
-    let dir = tempdir::Dir::new(name);
-    let path = dir.path.join(format!("{name}.csv"));
+fn temp_csv(name: &str, text: &str) -> (TempDir, std::path::PathBuf) {
+    let dir = TempDir::new(name);
+    let path = dir.0.join(format!("{name}.csv"));
     std::fs::File::create(&path)
         .unwrap()
         .write_all(text.as_bytes())
         .unwrap();
     (dir, path)
-}
-
-/// A tiny self-cleaning temporary directory (no extra dependency).
-mod tempdir {
-    pub struct Dir {
-        pub path: std::path::PathBuf,
-    }
-    impl Dir {
-        pub fn new(tag: &str) -> Dir {
-            let path = std::env::temp_dir().join(format!("bpm-test-{tag}-{}", std::process::id()));
-            std::fs::create_dir_all(&path).unwrap();
-            Dir { path }
-        }
-    }
-    impl Drop for Dir {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_dir_all(&self.path);
-        }
-    }
 }
 
 #[test]

@@ -1,0 +1,30 @@
+//! Helpers shared by the integration tests of the `bpm` binary.
+
+#![allow(dead_code)] // each test binary uses a different subset
+
+use assert_cmd::Command;
+use std::path::PathBuf;
+
+/// The `bpm` binary under test.
+pub fn bpm() -> Command {
+    Command::cargo_bin("bpm").unwrap()
+}
+
+/// A fresh temporary folder, removed when dropped.
+pub struct TempDir(pub PathBuf);
+
+impl TempDir {
+    /// A new empty folder named after `tag` and the process.
+    pub fn new(tag: &str) -> TempDir {
+        let p = std::env::temp_dir().join(format!("bpm-test-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&p);
+        std::fs::create_dir_all(&p).unwrap();
+        TempDir(p)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
