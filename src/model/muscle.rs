@@ -23,11 +23,13 @@
 //! | B, t_b = 1.0 mm | 3.3.5 (bladder codes B2.0, B1.4), 5.1.1 (test strips 0.1 cm thick) |
 //! | bladder length = L_o | 3.3.5: bladder length selected to match the braid |
 //! | stress law | (5-1), fitted by the thesis up to about 100 % strain |
-//! | L_z = (D_max − d)/2 | see below |
+//! | L_z = max(D_max − d, d − D_min)/2 | see below |
 //!
 //! The thesis measured L_z but printed no value. The preset takes the shortest generator that
-//! lets the end open all the way to the jammed diameter D_max (4-11): at full contraction the end
-//! cone lies flat (β = 90°). This is geometry, not a fitted constant; a muscle TOML may override it.
+//! lets the end reach every diameter the braid can take, from the fixture to the jammed diameters
+//! D_min and D_max (4-8, 4-11): for the usual fixture, smaller than the mid-range diameter, the
+//! end cone lies flat (β = 90°) at full contraction. This is geometry, not a fitted constant; a
+//! muscle TOML may override it.
 
 use super::{ModelError, in_range, positive};
 use serde::{Deserialize, Serialize};
@@ -291,7 +293,9 @@ impl Muscle {
     }
 }
 
-/// The preset's cone generator: L_z = (D_max − d)/2, so that the end opens flat at jamming.
+/// The preset's cone generator: the shortest that lets the end span from the fixture to every
+/// diameter the braid can take, L_z = max(D_max − d, d − D_min)/2 (for the usual fixture, smaller
+/// than the mid-range diameter, (D_max − d)/2: the end opens flat at jamming).
 pub fn default_cone_generator(braid: &Braid, end_m: f64) -> Result<f64, ModelError> {
     let d_max = super::geometry::max_diameter_m(braid)?;
     if end_m >= d_max {
@@ -304,7 +308,8 @@ pub fn default_cone_generator(braid: &Braid, end_m: f64) -> Result<f64, ModelErr
             ),
         });
     }
-    Ok((d_max - end_m) / 2.0)
+    let d_min = braid.d90_m() * super::geometry::jamming_angles(braid)?.0.sin();
+    Ok((d_max - end_m).max(end_m - d_min) / 2.0)
 }
 
 #[cfg(test)]
