@@ -196,3 +196,28 @@ fn jamming_angles_match_the_thesis_table() {
         );
     }
 }
+
+#[test]
+fn stiffness_matches_the_eccentric_test_of_fig_3_23() {
+    // n2_D1.9 charged to 96 kPa at 26.5 cm and sealed, then stretched: measured 5 → 26 kN/m, the
+    // model departing after about 5 cm (thesis 5.7). Isothermal gas (a slow stretch).
+    use bpm_design::model::force::Motion;
+    use bpm_design::model::geometry::{frustum_angle_at_length, frustum_shape};
+    use bpm_design::model::stiffness::stiffness_full;
+    use bpm_design::model::{ATMOSPHERE_PA, GaugePressure, Muscle};
+    let m = Muscle::doumit_pet(2.0, 0.019, 0.013, 0.020).unwrap();
+    let s0 = frustum_shape(&m, frustum_angle_at_length(&m, 0.265).unwrap()).unwrap();
+    let k_at = |dl: f64| {
+        let t = frustum_angle_at_length(&m, 0.265 + dl).unwrap();
+        let s = frustum_shape(&m, t).unwrap();
+        let p = (96e3 + ATMOSPHERE_PA) * s0.gas_volume_m3 / s.gas_volume_m3 - ATMOSPHERE_PA;
+        stiffness_full(&m, t, GaugePressure(p), 1.0, Motion::Stretching).unwrap()
+    };
+    let start = k_at(0.0);
+    assert!((4e3..6.5e3).contains(&start), "start {start}");
+    // Reaches the measured 26 kN/m within the 5 cm over which the thesis trusts the test.
+    let reach = (0..=50)
+        .map(|i| i as f64 * 1e-3)
+        .find(|&dl| k_at(dl) >= 26e3);
+    assert!(reach.is_some_and(|dl| dl > 0.03 && dl <= 0.05), "{reach:?}");
+}

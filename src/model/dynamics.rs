@@ -477,12 +477,6 @@ pub fn simulate(m: &Muscle, cfg: &SimConfig) -> Result<SimResult, SimError> {
             t += step;
             y = y_new;
             steps += 1;
-            if std::env::var("SIMDBG").is_ok() && steps % 1_000_000 == 0 {
-                eprintln!(
-                    "t={t:.6} step={step:.3e} mode={mode:?} v={:.3e} event={event}",
-                    y[S_V]
-                );
-            }
             // Apply the event (mode switch, stops) at the located instant.
             match mode {
                 Mode::Slip => {
