@@ -30,7 +30,8 @@
 //! through the fibre tension at the fixture, where the fibres arrive at θ_e on a cone of angle β:
 //! T_e = (F + P π d_p² / 4) / (N cos θ_e cos β) (5-14, 5-15). Applying cos θ_e cos β to the middle
 //! tension instead, as (5-16) is printed, counts the cone wall load twice; on the shipped data it
-//! gives 13.2 % isometric error instead of 11.3 %.
+//! gives 13.2 % isometric error instead of 11.3 % (measured while choosing the model, on a prototype
+//! of it before the Hertz term; the shipped model scores 11.1 %).
 
 use super::bladder::bladder_state;
 use super::friction::{Contact, hertz_contact};
