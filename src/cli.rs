@@ -455,11 +455,27 @@ fn progress_bar(total: u64, quiet: bool) -> indicatif::ProgressBar {
     bar
 }
 
+/// Where a design run writes.
+enum OutDir {
+    /// Exactly this folder.
+    Exact(PathBuf),
+    /// A folder named after the spec inside this one.
+    PerSpec(PathBuf),
+}
+
+impl OutDir {
+    /// `--out` as given for one spec, or `./bpm-out/<spec name>`.
+    fn single(out: &Option<PathBuf>) -> OutDir {
+        out.clone()
+            .map_or_else(|| OutDir::PerSpec("bpm-out".into()), OutDir::Exact)
+    }
+}
+
 fn design_one(
     text: &str,
     file: &str,
     base: &std::path::Path,
-    out: &std::path::Path,
+    out: &OutDir,
     shard: Shard,
     quiet: bool,
     muscle: Option<&std::path::Path>,
@@ -469,10 +485,9 @@ fn design_one(
         let m = crate::muscle_file::load(path).map_err(input)?;
         spec.family = crate::spec::MuscleFamily::from_muscle(path.display().to_string(), m);
     }
-    let out = if out.as_os_str().is_empty() {
-        PathBuf::from("bpm-out").join(slug(&spec.name))
-    } else {
-        out.to_path_buf()
+    let out = match out {
+        OutDir::Exact(dir) => dir.clone(),
+        OutDir::PerSpec(root) => root.join(slug(&spec.name)),
     };
     let total = spec.grid.candidates() / shard.count;
     let bar = progress_bar(total, quiet);
@@ -510,12 +525,11 @@ fn design(args: DesignArgs) -> Result<(), CliError> {
         .unwrap_or(Shard::ALL);
     let cwd = PathBuf::from(".");
     if args.specs.is_empty() {
-        let out = args.out.clone().unwrap_or_default();
         let dir = design_one(
             BUILTIN_SPEC.1,
             BUILTIN_SPEC.0,
             &cwd,
-            &out,
+            &OutDir::single(&args.out),
             shard,
             args.quiet,
             args.muscle.as_deref(),
@@ -537,15 +551,10 @@ fn design(args: DesignArgs) -> Result<(), CliError> {
                         p.to_path_buf()
                     }
                 });
-                let out = match (&args.out, several) {
-                    (Some(o), false) => o.clone(),
-                    (o, _) => {
-                        // One folder per spec: named after the spec (its name is only known after parsing).
-                        let spec = crate::spec::parse(&file, &text, &base).map_err(input)?;
-                        o.clone()
-                            .unwrap_or_else(|| PathBuf::from("bpm-out"))
-                            .join(slug(&spec.name))
-                    }
+                let out = if several {
+                    OutDir::PerSpec(args.out.clone().unwrap_or_else(|| "bpm-out".into()))
+                } else {
+                    OutDir::single(&args.out)
                 };
                 design_one(
                     &text,

@@ -41,10 +41,10 @@ pub struct StateFile {
 /// Render every output file of a run: (relative path, contents). Charts go to `charts/`.
 pub fn render(
     spec: &DesignSpec,
-    st: &SweepState,
     info: RunInfo,
     state_file: &StateFile,
 ) -> Result<Vec<(String, Vec<u8>)>, crate::chart::ChartError> {
+    let st = &state_file.state;
     let achievable = st
         .misses
         .items
@@ -150,7 +150,7 @@ pub fn run(
         family: spec.family.template().clone(),
         state: st,
     };
-    render(spec, &state_file.state, info, &state_file)
+    render(spec, info, &state_file)
 }
 
 /// Why shard outputs cannot be merged.
@@ -247,5 +247,5 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Vec<(String, Vec<u8>)>, MergeError> {
         elapsed_s: t0.elapsed().as_secs_f64(),
         threads: rayon::current_num_threads(),
     };
-    Ok(render(&spec, &sf.state, info, &sf)?)
+    Ok(render(&spec, info, &sf)?)
 }

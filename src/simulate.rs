@@ -12,6 +12,7 @@
 use crate::model::dynamics::{self, Phase, PhaseKind, SimConfig, SimError, SimResult};
 use crate::model::equilibrium::hanging_equilibrium;
 use crate::model::{ATMOSPHERE_PA, AbsolutePressure, GaugePressure, ModelId, Muscle, geometry};
+use crate::report::round_to as r;
 use serde_json::json;
 use std::fmt::Write;
 
@@ -156,11 +157,6 @@ fn timeseries_csv(r: &SimResult) -> String {
         );
     }
     out
-}
-
-fn r(x: f64, d: i32) -> f64 {
-    let k = 10f64.powi(d);
-    (x * k).round() / k
 }
 
 /// Run a request; returns the output files (relative path, contents).

@@ -33,6 +33,29 @@ pub fn stiffness_cylindrical(
     n_g: f64,
 ) -> Result<f64, ModelError> {
     let p_g = check_pressure(p)?;
+    cylindrical_545(m, theta, p.absolute().pa(), p_g, n_g)
+}
+
+/// (5-45) as the thesis appears to evaluate it, with the gauge pressure `p` in the gas term too;
+/// for reporting how far this tool's physics is from the thesis's. N/m.
+pub fn stiffness_cylindrical_thesis_gauge(
+    m: &Muscle,
+    theta: f64,
+    p: GaugePressure,
+    n_g: f64,
+) -> Result<f64, ModelError> {
+    let p_g = check_pressure(p)?;
+    cylindrical_545(m, theta, p_g, p_g, n_g)
+}
+
+/// (5-45) with the gas term's pressure `p_gas` and the geometric term's `p_force` (Pa).
+fn cylindrical_545(
+    m: &Muscle,
+    theta: f64,
+    p_gas: f64,
+    p_force: f64,
+    n_g: f64,
+) -> Result<f64, ModelError> {
     in_range("n_g", n_g, 1.0, 1.4)?;
     let b = &m.braid;
     let l = cylindrical_length_m(b, theta);
@@ -40,7 +63,7 @@ pub fn stiffness_cylindrical(
     let k = 4.0 * PI * b.turns * b.turns;
     let v = (ly * ly - l * l) * l / k;
     let dv = (ly * ly - 3.0 * l * l) / k;
-    Ok(n_g * p.absolute().pa() / v * dv * dv + 3.0 * p_g * l / (2.0 * PI * b.turns * b.turns))
+    Ok(n_g * p_gas / v * dv * dv + 3.0 * p_force * l / (2.0 * PI * b.turns * b.turns))
 }
 
 /// Full-model stiffness dF/dL at constant gas mass, N/m, at middle braid angle `theta` (rad) and

@@ -1,13 +1,9 @@
 //! `summary.json` of a design run, and the JSON form of a candidate (display units).
 
+use super::round_to as r;
 use crate::spec::DesignSpec;
 use crate::sweep::{Candidate, SweepState};
 use serde_json::{Value, json};
-
-fn r(x: f64, digits: i32) -> f64 {
-    let k = 10f64.powi(digits);
-    (x * k).round() / k
-}
 
 fn opt(x: Option<f64>, scale: f64, digits: i32) -> Value {
     x.map_or(Value::Null, |v| json!(r(v * scale, digits)))

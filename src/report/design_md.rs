@@ -1,6 +1,6 @@
 //! `report.md`: the spec, the best candidates and why they win, and what fell short.
 
-use crate::model::stiffness::stiffness_cylindrical;
+use crate::model::stiffness::{stiffness_cylindrical, stiffness_cylindrical_thesis_gauge};
 use crate::model::{GaugePressure, geometry};
 use crate::spec::{Criterion, DesignSpec, Mode, Objective};
 use crate::sweep::speed::SpeedOutcome;
@@ -188,14 +188,9 @@ fn thesis_physics_note(spec: &DesignSpec, c: &Candidate, out: &mut String) {
     let Ok(ours) = stiffness_cylindrical(&m, theta, GaugePressure(p), n_g) else {
         return;
     };
-    // The thesis's reading of (5-45): gauge pressure in the gas term too.
-    let b = &m.braid;
-    let lc = geometry::cylindrical_length_m(b, theta);
-    let kk = 4.0 * std::f64::consts::PI * b.turns * b.turns;
-    let v = (b.fibre_length_m.powi(2) - lc * lc) * lc / kk;
-    let dv = (b.fibre_length_m.powi(2) - 3.0 * lc * lc) / kk;
-    let thesis =
-        n_g * p / v * dv * dv + 3.0 * p * lc / (2.0 * std::f64::consts::PI * b.turns * b.turns);
+    let Ok(thesis) = stiffness_cylindrical_thesis_gauge(&m, theta, GaugePressure(p), n_g) else {
+        return;
+    };
     let _ = writeln!(out, "## Where this physics differs from the thesis\n");
     let _ = writeln!(
         out,

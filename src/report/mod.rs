@@ -40,6 +40,12 @@ impl Format {
     }
 }
 
+/// `x` rounded to `digits` decimals, so that JSON outputs carry no float noise.
+pub fn round_to(x: f64, digits: i32) -> f64 {
+    let k = 10f64.powi(digits);
+    (x * k).round() / k
+}
+
 /// Relative error of `pred` against `meas`, %, or `None` when it is undefined.
 pub(crate) fn error_pct(pred: f64, meas: f64) -> Option<f64> {
     (meas != 0.0).then(|| (pred - meas) / meas.abs() * 100.0)

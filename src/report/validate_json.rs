@@ -6,6 +6,7 @@
 //! reason under `errors`.
 
 use super::ValidationFormat;
+use super::round_to as round;
 use crate::validate::{RowResult, Validation};
 use serde_json::{Map, Value, json};
 
@@ -20,11 +21,6 @@ fn cell(text: &str) -> Value {
         Ok(x) if x.is_finite() => json!(x),
         _ => Value::String(text.to_string()),
     }
-}
-
-fn round(x: f64, digits: i32) -> f64 {
-    let k = 10f64.powi(digits);
-    (x * k).round() / k
 }
 
 fn rows(rows: &[RowResult], digits: i32) -> Value {
