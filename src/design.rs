@@ -94,9 +94,12 @@ pub fn render(
         .into_iter()
         .map(|(p, t)| (p, t.into_bytes()))
         .collect();
+    // The charts show the same ranking as candidates.csv (after any speed filter).
+    let mut shown = st.clone();
+    shown.top.items = ranked.clone();
     files.extend(crate::chart::render_spec(
         spec,
-        st,
+        &shown,
         crate::chart::OutputFormat::Both,
     )?);
     Ok(files)
