@@ -1,0 +1,135 @@
+//! `bpm calibrate` and `bpm predict`: arguments and their validation into library requests.
+
+use super::*;
+use crate::model::ModelId;
+use clap::ValueEnum;
+
+/// `bpm calibrate` arguments.
+#[derive(Debug, clap::Args)]
+pub struct CalibrateArgs {
+    /// Measurements: length_cm|length_m, pressure_kpa (gauge), force_n [, n, d_o_cm, end_cm,
+    /// bladder_cm | nominal_length_m, inner_diameter_mm].
+    #[arg(long, value_name = "FILE")]
+    pub data: PathBuf,
+    /// Starting muscle TOML (default: the rows' prototype columns).
+    #[arg(long, value_name = "FILE")]
+    pub muscle: Option<PathBuf>,
+    /// Parameters to fit, e.g. friction,bladder_stiffness (friction, cone, bladder_thickness,
+    /// bladder_stiffness, bladder_diameter, wall, fibre_length, turns).
+    #[arg(long, value_name = "PARAMS")]
+    pub fit: Option<String>,
+    /// Where to write the fitted muscle TOML (a residual chart is written beside it).
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Also write the residuals as CSV.
+    #[arg(long, value_name = "FILE")]
+    pub residuals: Option<PathBuf>,
+    /// Report on stdout as text or JSON.
+    #[arg(long, value_enum, default_value_t = ReportFormatArg::Text)]
+    pub format: ReportFormatArg,
+}
+
+/// `--format` of `bpm calibrate`.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum ReportFormatArg {
+    /// Human-readable report.
+    Text,
+    /// JSON.
+    Json,
+}
+
+/// `bpm predict` arguments.
+#[derive(Debug, clap::Args)]
+pub struct PredictArgs {
+    /// Muscle TOML (optional when the rows carry prototype columns).
+    #[arg(long, value_name = "FILE")]
+    pub muscle: Option<PathBuf>,
+    /// Points: length_cm|length_m, pressure_kpa [, force_n] [, prototype columns].
+    #[arg(long, value_name = "FILE")]
+    pub data: PathBuf,
+    /// Force model.
+    #[arg(long, value_name = "ID", default_value = "force-based")]
+    pub model: String,
+    /// Output CSV (default: stdout).
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+}
+
+fn calibrate_error(e: crate::calibrate::CalibrateError) -> CliError {
+    match e {
+        crate::calibrate::CalibrateError::Numerical { .. } => CliError::Internal(e.into()),
+        other => input(other),
+    }
+}
+
+pub(super) fn calibrate(args: CalibrateArgs) -> Result<(), CliError> {
+    use crate::calibrate::{self as cal, CalibrationData, CalibrationRequest, Param};
+    let data = CalibrationData::read(&args.data).map_err(calibrate_error)?;
+    let start = args
+        .muscle
+        .as_deref()
+        .map(crate::muscle_file::load)
+        .transpose()
+        .map_err(input)?;
+    let fit = match &args.fit {
+        Some(list) => Param::parse_list(list).map_err(|e| input(anyhow::anyhow!("--fit: {e}")))?,
+        None => data.default_fit(),
+    };
+    let c = cal::calibrate(&data, &CalibrationRequest { start, fit }).map_err(calibrate_error)?;
+    // Everything is rendered before anything is written.
+    let toml = crate::muscle_file::to_toml(&c.muscle, &c.toml_header());
+    let stem = args
+        .out
+        .file_stem()
+        .map_or("calibration".into(), |s| s.to_string_lossy().to_string());
+    let charts = crate::chart::residuals::render(&c, &format!("{stem}-residuals"))
+        .map_err(|e| CliError::Internal(e.into()))?;
+    write_one(&args.out, toml.into_bytes())?;
+    let dir = args
+        .out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."))
+        .to_path_buf();
+    crate::design::write_all(&dir, &charts).map_err(|e| {
+        CliError::Internal(anyhow::Error::new(e).context(format!("writing {}", dir.display())))
+    })?;
+    if let Some(r) = &args.residuals {
+        write_one(r, c.residuals_csv().into_bytes())?;
+    }
+    let text = match args.format {
+        ReportFormatArg::Text => c.report(),
+        ReportFormatArg::Json => {
+            serde_json::to_string_pretty(&c).map_err(|e| CliError::Internal(e.into()))? + "\n"
+        }
+    };
+    write_stdout(&text)?;
+    eprintln!(
+        "wrote {} and {}/{stem}-residuals.{{svg,png}}",
+        args.out.display(),
+        dir.display()
+    );
+    Ok(())
+}
+
+pub(super) fn predict(args: PredictArgs) -> Result<(), CliError> {
+    let model = ModelId::parse(&args.model).map_err(|e| input(anyhow::anyhow!("--model: {e}")))?;
+    let muscle = args
+        .muscle
+        .as_deref()
+        .map(crate::muscle_file::load)
+        .transpose()
+        .map_err(input)?;
+    let text = read_text(&args.data)?;
+    let out = crate::calibrate::predict_csv(
+        muscle.as_ref(),
+        model,
+        &args.data.display().to_string(),
+        &text,
+    )
+    .map_err(calibrate_error)?;
+    match &args.out {
+        Some(path) => write_one(path, out.into_bytes()),
+        None => write_stdout(&out),
+    }
+}

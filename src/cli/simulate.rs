@@ -1,0 +1,164 @@
+//! `bpm simulate`: arguments (quantities with units) validated into a simulation request.
+
+use super::*;
+use clap::ValueEnum;
+
+/// `bpm simulate` arguments, as typed.
+#[derive(Debug, clap::Args)]
+pub struct SimulateArgs {
+    /// A thesis prototype code with the doumit-pet braid, e.g. n2_D1.9_E1.3_B2.0.
+    #[arg(long, value_name = "CODE", conflicts_with = "muscle", required_unless_present_any = ["muscle", "tank"])]
+    pub prototype: Option<String>,
+    /// A muscle TOML (as `bpm design` exports for a candidate).
+    #[arg(long, value_name = "FILE")]
+    pub muscle: Option<PathBuf>,
+    /// Supply pressure, gauge (e.g. 207kPa).
+    #[arg(long, allow_hyphen_values = true, value_name = "PRESSURE")]
+    pub supply: String,
+    /// Hanging mass (e.g. 4.6kg).
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        value_name = "MASS",
+        default_value = "4.6 kg"
+    )]
+    pub mass: String,
+    /// Inlet valve effective area, fully open (e.g. 0.00258cm2).
+    #[arg(long, allow_hyphen_values = true, value_name = "AREA")]
+    pub inlet_area: String,
+    /// Exhaust valve effective area, fully open (default: the inlet area).
+    #[arg(long, allow_hyphen_values = true, value_name = "AREA")]
+    pub exhaust_area: Option<String>,
+    /// How the areas were identified: `absolute` (physical orifice areas) or `gauge` (with the
+    /// gauge supply pressure in the choked-flow law, as the thesis's 0.00258 cm² was).
+    #[arg(long, value_enum, default_value_t = AreaBasisArg::Absolute)]
+    pub area_basis: AreaBasisArg,
+    /// Valve schedule, e.g. "inflate:5s,hold:2s,exhaust:3s" (default: inflate for --duration).
+    #[arg(long, value_name = "PHASES")]
+    pub schedule: Option<String>,
+    /// Duration when no schedule is given.
+    #[arg(long, value_name = "TIME", default_value = "10 s")]
+    pub duration: String,
+    /// Polytropic index of the gas, 1 (isothermal) to 1.4 (adiabatic).
+    #[arg(long, value_name = "N", default_value_t = 1.3)]
+    pub ng: f64,
+    /// Deflated length with the mass hung (default: the frustum length at 20°).
+    #[arg(long, value_name = "LENGTH")]
+    pub deflated_length: Option<String>,
+    /// Use the thesis's smoothed friction μ_d tanh(K_f v) with this K_f (e.g. "3 s/cm") instead
+    /// of Coulomb friction with stick–slip events.
+    #[arg(long, value_name = "K_F")]
+    pub friction_sharpness: Option<String>,
+    /// Run the constant-volume tank test of thesis 7.3 with this volume (e.g. 0.35L) instead.
+    #[arg(long, value_name = "VOLUME")]
+    pub tank: Option<String>,
+    /// Output folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// `--area-basis` values.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum AreaBasisArg {
+    /// Physical effective area.
+    Absolute,
+    /// Identified with gauge supply pressure (thesis convention).
+    Gauge,
+}
+
+pub(super) fn simulate(args: SimulateArgs) -> Result<(), CliError> {
+    use crate::simulate::{self as sim, AreaBasis};
+    use crate::units::Dimension;
+    let supply = quantity("supply", &args.supply, Dimension::Pressure)?;
+    let mass = quantity("mass", &args.mass, Dimension::Mass)?;
+    let inlet = quantity("inlet-area", &args.inlet_area, Dimension::Area)?;
+    let exhaust = args
+        .exhaust_area
+        .as_deref()
+        .map(|a| quantity("exhaust-area", a, Dimension::Area))
+        .transpose()?
+        .unwrap_or(inlet);
+    let schedule = match &args.schedule {
+        Some(s) => sim::parse_schedule(s).map_err(|e| input(anyhow::anyhow!("--schedule: {e}")))?,
+        None => vec![crate::model::dynamics::Phase {
+            kind: crate::model::dynamics::PhaseKind::Inflate,
+            duration_s: quantity("duration", &args.duration, Dimension::Time)?,
+            opening: 1.0,
+        }],
+    };
+    let sharpness = match &args.friction_sharpness {
+        Some(k) => {
+            // K_f multiplies a velocity: "3 s/cm" is 300 s/m.
+            let (num, unit) = k.trim().split_once(' ').unwrap_or((k.trim(), ""));
+            let x: f64 = num.trim().parse().map_err(|_| {
+                input(anyhow::anyhow!(
+                    "--friction-sharpness: \"{k}\" is not a number with a unit, e.g. \"3 s/cm\""
+                ))
+            })?;
+            let factor = match unit.trim() {
+                "s/m" => 1.0,
+                "s/cm" => 100.0,
+                "s/mm" => 1000.0,
+                _ => {
+                    return Err(input(anyhow::anyhow!(
+                        "--friction-sharpness: unit of \"{k}\" must be s/m, s/cm or s/mm, e.g. \"3 s/cm\""
+                    )));
+                }
+            };
+            Some(x * factor)
+        }
+        None => None,
+    };
+    let (muscle, source) = match (&args.prototype, &args.muscle) {
+        (Some(code), _) => {
+            let (n, d_o, e, b) = sim::parse_prototype(code)
+                .map_err(|e| input(anyhow::anyhow!("--prototype: {e}")))?;
+            (
+                crate::model::Muscle::doumit_pet(n, d_o, e, b)
+                    .map_err(|e| input(anyhow::anyhow!("--prototype {code}: {e}")))?,
+                code.clone(),
+            )
+        }
+        (None, Some(path)) => (
+            crate::muscle_file::load(path).map_err(input)?,
+            path.display().to_string(),
+        ),
+        // The tank test needs no muscle; a thesis prototype stands in for the unused geometry.
+        (None, None) => (
+            crate::model::Muscle::doumit_pet(2.0, 0.019, 0.013, 0.02).expect("preset"),
+            "tank".into(),
+        ),
+    };
+    let deflated = match &args.deflated_length {
+        Some(l) => quantity("deflated-length", l, Dimension::Length)?,
+        None => sim::default_deflated_length(&muscle).map_err(|e| CliError::Internal(e.into()))?,
+    };
+    let basis = match args.area_basis {
+        AreaBasisArg::Absolute => AreaBasis::Absolute,
+        AreaBasisArg::Gauge => AreaBasis::Gauge,
+    };
+    let req = sim::SimRequest {
+        config: sim::config(
+            supply, mass, inlet, exhaust, basis, schedule, args.ng, deflated, sharpness,
+        ),
+        muscle,
+        source,
+        given_inlet_area_m2: inlet,
+        area_basis: basis,
+        tank_m3: args
+            .tank
+            .as_deref()
+            .map(|v| quantity("tank", v, Dimension::Volume))
+            .transpose()?,
+    };
+    let files = sim::run(&req).map_err(|e| match e {
+        crate::model::dynamics::SimError::Model(m) => CliError::Internal(m.into()),
+        other => input(other),
+    })?;
+    let files: Vec<(String, Vec<u8>)> = files;
+    crate::design::write_all(&args.out, &files).map_err(|e| {
+        CliError::Internal(anyhow::Error::new(e).context(format!("writing {}", args.out.display())))
+    })?;
+    eprintln!("wrote {}", args.out.display());
+    Ok(())
+}

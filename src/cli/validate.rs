@@ -1,0 +1,137 @@
+//! `bpm validate`: which tables and models to compare, validated into a request.
+
+use super::*;
+use crate::data::{self, CONCENTRIC_CSV, ISOMETRIC_CSV};
+use crate::model::ModelId;
+use crate::report::Format;
+use crate::validate::{CONCENTRIC_COLUMNS, ISOMETRIC_COLUMNS};
+use clap::ValueEnum;
+
+/// `bpm validate` arguments, as typed by the user.
+#[derive(Debug, clap::Args)]
+pub struct ValidateArgs {
+    /// Isometric CSV: n,d_o_cm,end_cm,pressure_kpa,length_cm[,max_force_n][,bladder_cm].
+    #[arg(long, value_name = "FILE")]
+    pub isometric: Option<PathBuf>,
+    /// Concentric CSV: n,d_o_cm,end_cm,supply_kpa,mass_kg,bladder_cm,deflated_length_cm[,contraction_cm].
+    #[arg(long, value_name = "FILE")]
+    pub concentric: Option<PathBuf>,
+    /// Model id (repeatable): chou-hannaford, tsagarakis-caldwell, tondu-lopez, force-based.
+    /// Default: all of them.
+    #[arg(long = "model", value_name = "ID")]
+    pub models: Vec<String>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = FormatArg::Table)]
+    pub format: FormatArg,
+    /// A muscle TOML whose materials (friction, bladder, walls, braid coverage) replace the
+    /// doumit-pet preset's for every row, e.g. one written by `bpm calibrate`.
+    #[arg(long, value_name = "FILE")]
+    pub muscle: Option<PathBuf>,
+}
+
+/// `--format` values.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum FormatArg {
+    /// Aligned text table.
+    Table,
+    /// CSV, one line per row and model.
+    Csv,
+    /// One JSON object.
+    Json,
+}
+
+impl From<FormatArg> for Format {
+    fn from(f: FormatArg) -> Format {
+        match f {
+            FormatArg::Table => Format::Table,
+            FormatArg::Csv => Format::Csv,
+            FormatArg::Json => Format::Json,
+        }
+    }
+}
+
+/// A failure, classified by exit code.
+
+/// A validated `bpm validate` request.
+struct ValidateRequest {
+    isometric: Option<data::Table>,
+    concentric: Option<data::Table>,
+    models: Vec<ModelId>,
+    format: Format,
+    family: Option<crate::spec::MuscleFamily>,
+}
+
+fn parse_models(raw: &[String]) -> Result<Vec<ModelId>, CliError> {
+    if raw.is_empty() {
+        return Ok(ModelId::ALL.to_vec());
+    }
+    let mut out = Vec::new();
+    for r in raw {
+        for id in r.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            let id = ModelId::parse(id).map_err(|e| input(anyhow::anyhow!("--model: {e}")))?;
+            if !out.contains(&id) {
+                out.push(id);
+            }
+        }
+    }
+    // Chou–Hannaford is the reference of the comparison column; keep the user's order otherwise.
+    Ok(out)
+}
+
+impl ValidateArgs {
+    fn into_request(self) -> Result<ValidateRequest, CliError> {
+        let models = parse_models(&self.models)?;
+        let (isometric, concentric) = match (&self.isometric, &self.concentric) {
+            (None, None) => (
+                Some(
+                    data::parse_table("built-in Tables A-5/A-6", ISOMETRIC_CSV, &ISOMETRIC_COLUMNS)
+                        .map_err(|e| CliError::Internal(e.into()))?,
+                ),
+                Some(
+                    data::parse_table(
+                        "built-in Tables A-1/A-2",
+                        CONCENTRIC_CSV,
+                        &CONCENTRIC_COLUMNS,
+                    )
+                    .map_err(|e| CliError::Internal(e.into()))?,
+                ),
+            ),
+            (iso, con) => (
+                iso.as_deref()
+                    .map(|p| data::read_table(p, &ISOMETRIC_COLUMNS))
+                    .transpose()
+                    .map_err(input)?,
+                con.as_deref()
+                    .map(|p| data::read_table(p, &CONCENTRIC_COLUMNS))
+                    .transpose()
+                    .map_err(input)?,
+            ),
+        };
+        Ok(ValidateRequest {
+            isometric,
+            concentric,
+            models,
+            format: self.format.into(),
+            family: self
+                .muscle
+                .as_deref()
+                .map(|p| {
+                    crate::muscle_file::load(p)
+                        .map(|m| crate::spec::MuscleFamily::from_muscle(p.display().to_string(), m))
+                })
+                .transpose()
+                .map_err(input)?,
+        })
+    }
+}
+
+pub(super) fn validate(args: ValidateArgs) -> Result<(), CliError> {
+    let req = args.into_request()?;
+    let v = crate::validate::validate(
+        req.isometric.as_ref(),
+        req.concentric.as_ref(),
+        &req.models,
+        req.family.as_ref(),
+    );
+    write_stdout(&req.format.renderer().render(&v))
+}
