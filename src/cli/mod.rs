@@ -53,6 +53,7 @@ pub enum Command {
     Identify(IdentifyArgs),
 }
 
+/// A failure, classified by exit code.
 #[derive(Debug)]
 pub enum CliError {
     /// Bad input: exit code 2.

@@ -50,8 +50,6 @@ impl From<FormatArg> for Format {
     }
 }
 
-/// A failure, classified by exit code.
-
 /// A validated `bpm validate` request.
 struct ValidateRequest {
     isometric: Option<data::Table>,
