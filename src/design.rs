@@ -1,29 +1,54 @@
 //! A design run from a validated spec to its output files, and the merge of sharded runs.
 //!
-//! Everything is rendered in memory first; only then are the files written, each to a temporary
-//! name in the target folder and renamed into place. A failure before the writes leaves nothing;
-//! a rename is atomic, so no file is ever half-written.
+//! Everything is rendered in memory first; the caller then writes the folder whole with
+//! [`crate::output::write_result`], so a run leaves its complete result or nothing.
 //!
 //! The outputs are byte-identical for the same spec on any thread count, except `elapsed_s` and
 //! `threads` in `summary.json`, which report the run itself.
 
 use crate::report::{design_csv, design_json, design_md};
 use crate::spec::DesignSpec;
-use crate::sweep::{self, Shard, SweepState, eval};
+use crate::sweep::{self, Candidate, Shard, SweepState, eval};
 use serde::{Deserialize, Serialize};
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 pub use design_json::RunInfo;
 
 /// The name of the machine-readable state a run leaves for `bpm merge`.
 pub const STATE_FILE: &str = "sweep-state.json";
 
+/// Where a spec came from.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SpecSource {
+    /// The file as the user named it (for messages and reports).
+    pub file: String,
+    /// What identifies it for the output-folder rules: its canonical path, or `built-in …`.
+    pub id: String,
+    /// Folder that the spec's relative paths resolve against.
+    pub base: PathBuf,
+}
+
+impl SpecSource {
+    /// The owner of a result folder of this spec (`shard` when partial).
+    pub fn owner(id: &str, shard: Shard) -> crate::output::Owner {
+        let result = if shard == Shard::ALL {
+            format!("spec {id}")
+        } else {
+            format!("spec {id}, shard {}/{}", shard.index, shard.count)
+        };
+        crate::output::Owner::new("design", result)
+    }
+}
+
 /// What a (sharded) run leaves for the merge: the spec and the full-precision sweep state.
 #[derive(Debug, Serialize, Deserialize)]
 pub struct StateFile {
     /// Spec file (as given).
     pub spec_file: String,
+    /// What identifies the spec for the output-folder rules (its canonical path, or
+    /// `built-in …`).
+    #[serde(default)]
+    pub spec_id: String,
     /// Folder that the spec's relative paths resolve against.
     pub spec_base: PathBuf,
     /// The spec text.
@@ -38,21 +63,98 @@ pub struct StateFile {
     pub state: SweepState,
 }
 
-/// Render every output file of a run: (relative path, contents). Charts go to `charts/`.
+/// What a run found: the one line `bpm design` prints, and whether its exit code says so.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Verdict {
+    /// The best candidate (after any speed requirement).
+    Best(Box<Candidate>),
+    /// Nothing meets every requirement and limit: the reason, with the nearest miss.
+    Infeasible(String),
+    /// A shard of the grid: how many feasible candidates it holds. The verdict comes with
+    /// `bpm merge`.
+    Partial {
+        /// Which slice.
+        shard: Shard,
+        /// Feasible candidates in it.
+        feasible: u64,
+    },
+}
+
+impl Verdict {
+    /// One line for a terminal or a batch log: the best design's figures or the verdict.
+    pub fn line(&self) -> String {
+        match self {
+            Verdict::Best(c) => format!(
+                "best: n = {}, D_o = {:.3} cm, d = {:.3} cm, {:.1} kPa, rest length {:.2} cm, force {:.1} N, score {:.6e}",
+                c.turns,
+                c.d_o_m * 100.0,
+                c.end_diameter_m * 100.0,
+                c.pressure_pa / 1e3,
+                c.rest_length_m * 100.0,
+                c.force_n,
+                c.score
+            ),
+            Verdict::Infeasible(why) => format!("no feasible design: {why}"),
+            Verdict::Partial { shard, feasible } => format!(
+                "partial result (shard {}/{}): {feasible} feasible candidates in this slice; merge all {} shards with `bpm merge` for the verdict",
+                shard.index, shard.count, shard.count
+            ),
+        }
+    }
+}
+
+/// The rendered files of a run and its verdict.
+#[derive(Debug)]
+pub struct Rendered {
+    /// (path relative to the output folder, contents). Charts go to `charts/`.
+    pub files: Vec<(String, Vec<u8>)>,
+    /// What the run found.
+    pub verdict: Verdict,
+}
+
+/// Render every output file of a run. A shard's outputs say they are partial, and the speed
+/// requirement (which needs the merged ranking) is judged only on a whole grid; `progress`
+/// receives a line per batch of the speed search.
 pub fn render(
     spec: &DesignSpec,
     info: RunInfo,
     state_file: &StateFile,
-) -> Result<Vec<(String, Vec<u8>)>, crate::chart::ChartError> {
+    progress: &dyn Fn(&str),
+) -> Result<Rendered, crate::chart::ChartError> {
     let st = &state_file.state;
-    let achievable = st
-        .misses
-        .items
-        .first()
-        .and_then(|c| eval::achievable_stroke(spec, c));
-    let nearest = design_md::nearest_sentence(spec, st, achievable);
-    let speed = sweep::speed::apply(spec, &st.top.items);
+    let partial = (state_file.shard != Shard::ALL).then_some(state_file.shard);
+    let (nearest, speed) = match partial {
+        Some(_) => (None, sweep::speed::static_ranking(spec, st)),
+        None => {
+            let achievable = st
+                .misses
+                .items
+                .first()
+                .and_then(|c| eval::achievable_stroke(spec, c));
+            (
+                design_md::nearest_sentence(spec, st, achievable),
+                sweep::speed::search(spec, st, progress),
+            )
+        }
+    };
     let ranked = &speed.ranked;
+    let verdict = match (partial, ranked.first()) {
+        (Some(shard), _) => Verdict::Partial {
+            shard,
+            feasible: st.feasible,
+        },
+        (None, Some(best)) => Verdict::Best(Box::new(best.clone())),
+        (None, None) => Verdict::Infeasible(
+            nearest
+                .clone()
+                .or_else(|| design_md::speed_verdict(&speed))
+                .unwrap_or_else(|| "no candidate meets every requirement".into()),
+        ),
+    };
+    let verdict_text = match &verdict {
+        Verdict::Best(_) => None,
+        v => Some(v.line()),
+    };
     let mut files = vec![
         ("candidates.csv".to_string(), design_csv::render(ranked)),
         (
@@ -61,11 +163,11 @@ pub fn render(
         ),
         (
             "report.md".to_string(),
-            design_md::render(spec, st, &speed, nearest.as_deref()),
+            design_md::render(spec, st, &speed, nearest.as_deref(), partial),
         ),
         (
             "summary.json".to_string(),
-            design_json::summary(spec, st, ranked, info, nearest.as_deref()),
+            design_json::summary(spec, st, &speed, info, verdict_text.as_deref(), partial),
         ),
         (
             STATE_FILE.to_string(),
@@ -102,42 +204,17 @@ pub fn render(
         &shown,
         crate::chart::OutputFormat::Both,
     )?);
-    Ok(files)
-}
-
-/// Write `files` under `dir`, each atomically (temporary file, then rename).
-pub fn write_all(dir: &Path, files: &[(String, Vec<u8>)]) -> std::io::Result<()> {
-    for (rel, text) in files {
-        let path = dir.join(rel);
-        let parent = path.parent().unwrap_or(dir);
-        std::fs::create_dir_all(parent)?;
-        let tmp = parent.join(format!(
-            ".{}.tmp-{}",
-            path.file_name().and_then(|f| f.to_str()).unwrap_or("out"),
-            std::process::id()
-        ));
-        let result = (|| {
-            let mut f = std::fs::File::create(&tmp)?;
-            f.write_all(text)?;
-            f.sync_all()?;
-            std::fs::rename(&tmp, &path)
-        })();
-        if result.is_err() {
-            let _ = std::fs::remove_file(&tmp);
-        }
-        result?;
-    }
-    Ok(())
+    Ok(Rendered { files, verdict })
 }
 
 /// Run a spec's sweep (or one shard of it) and render its outputs.
 pub fn run(
     spec: &DesignSpec,
-    spec_file: &str,
-    spec_base: &Path,
+    source: &SpecSource,
     shard: Shard,
     progress: &(dyn Fn(u64) + Sync),
-) -> Result<Vec<(String, Vec<u8>)>, crate::chart::ChartError> {
+    speed_progress: &dyn Fn(&str),
+) -> Result<Rendered, crate::chart::ChartError> {
     let t0 = std::time::Instant::now();
     let st = sweep::run(spec, shard, progress);
     let info = RunInfo {
@@ -145,15 +222,16 @@ pub fn run(
         threads: rayon::current_num_threads(),
     };
     let state_file = StateFile {
-        spec_file: spec_file.to_string(),
-        spec_base: spec_base.to_path_buf(),
+        spec_file: source.file.clone(),
+        spec_id: source.id.clone(),
+        spec_base: source.base.clone(),
         spec_text: spec.text.clone(),
         shard,
         family_source: spec.family.source.clone(),
         family: spec.family.template().clone(),
         state: st,
     };
-    render(spec, info, &state_file)
+    render(spec, info, &state_file, speed_progress)
 }
 
 /// Why shard outputs cannot be merged.
@@ -181,7 +259,7 @@ pub enum MergeError {
 }
 
 /// Merge the state files of shard folders into the outputs of one unsharded run.
-pub fn merge(dirs: &[PathBuf]) -> Result<Vec<(String, Vec<u8>)>, MergeError> {
+pub fn merge(dirs: &[PathBuf], progress: &dyn Fn(&str)) -> Result<Merged, MergeError> {
     let mut parts: Vec<StateFile> = Vec::new();
     for d in dirs {
         let path = d.join(STATE_FILE);
@@ -230,7 +308,11 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Vec<(String, Vec<u8>)>, MergeError> {
     let mut spec = crate::spec::parse(&first.spec_file, &first.spec_text, &first.spec_base)?;
     spec.family =
         crate::spec::MuscleFamily::from_muscle(first.family_source.clone(), first.family.clone());
-    let (spec_file, spec_base) = (first.spec_file.clone(), first.spec_base.clone());
+    let (spec_file, spec_base, spec_id) = (
+        first.spec_file.clone(),
+        first.spec_base.clone(),
+        first.spec_id.clone(),
+    );
     let t0 = std::time::Instant::now();
     let mut parts = parts.into_iter();
     let mut state = parts.next().map(|p| p.state).unwrap_or_default();
@@ -239,6 +321,7 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Vec<(String, Vec<u8>)>, MergeError> {
     }
     let sf = StateFile {
         spec_file,
+        spec_id: spec_id.clone(),
         spec_base,
         spec_text: spec.text.clone(),
         shard: Shard::ALL,
@@ -250,5 +333,20 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Vec<(String, Vec<u8>)>, MergeError> {
         elapsed_s: t0.elapsed().as_secs_f64(),
         threads: rayon::current_num_threads(),
     };
-    Ok(render(&spec, info, &sf)?)
+    Ok(Merged {
+        rendered: render(&spec, info, &sf, progress)?,
+        owner: SpecSource::owner(&spec_id, Shard::ALL),
+        spec_name: spec.name.clone(),
+    })
+}
+
+/// The merged outputs, and whose result they are (the same as an unsharded run of the spec).
+#[derive(Debug)]
+pub struct Merged {
+    /// Files and verdict.
+    pub rendered: Rendered,
+    /// The owner for the output folder.
+    pub owner: crate::output::Owner,
+    /// The spec's name.
+    pub spec_name: String,
 }

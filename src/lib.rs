@@ -4,6 +4,7 @@ pub mod cli;
 pub mod data;
 pub mod design;
 pub mod model;
+pub mod output;
 pub mod muscle_file;
 pub mod report;
 pub mod simulate;

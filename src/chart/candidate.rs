@@ -59,7 +59,7 @@ impl CandidateParams {
         }
         if cands.is_empty() {
             return Err(ChartError::NotApplicable {
-                kind: "candidates",
+                kind: "candidate",
                 why: "needs a candidate, and the sweep has none".into(),
             });
         }
@@ -177,7 +177,7 @@ impl CandidateParams {
         let x_hi = xs().fold(f64::NEG_INFINITY, f64::max);
         if x_hi.partial_cmp(&x_lo) != Some(std::cmp::Ordering::Greater) {
             return Err(ChartError::NoData(
-                "candidates",
+                "candidate",
                 format!("{}: no force curve", rank_name(rank)),
             ));
         }

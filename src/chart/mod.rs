@@ -175,7 +175,7 @@ impl ChartKind {
             ChartKind::Isometric => "isometric",
             ChartKind::BraidAngle => "braid-angle",
             ChartKind::EndFixture => "end-fixture",
-            ChartKind::Candidate => "candidates",
+            ChartKind::Candidate => "candidate",
             ChartKind::Simulation => "simulation",
             ChartKind::Residuals => "residuals",
         }

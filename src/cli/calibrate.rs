@@ -62,7 +62,7 @@ fn calibrate_error(e: crate::calibrate::CalibrateError) -> CliError {
     }
 }
 
-pub(super) fn calibrate(args: CalibrateArgs) -> Result<(), CliError> {
+pub(super) fn calibrate(args: CalibrateArgs, ctx: Ctx) -> Result<(), CliError> {
     use crate::calibrate::{self as cal, CalibrationData, CalibrationRequest, Param};
     let data = CalibrationData::read(&args.data).map_err(calibrate_error)?;
     let start = args
@@ -84,35 +84,38 @@ pub(super) fn calibrate(args: CalibrateArgs) -> Result<(), CliError> {
         .map_or("calibration".into(), |s| s.to_string_lossy().to_string());
     let charts = crate::chart::residuals::render(&c, &format!("{stem}-residuals"))
         .map_err(|e| CliError::Internal(e.into()))?;
-    write_one(&args.out, toml.into_bytes())?;
     let dir = args
         .out
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(std::path::Path::new("."))
         .to_path_buf();
-    crate::design::write_all(&dir, &charts).map_err(|e| {
-        CliError::Internal(anyhow::Error::new(e).context(format!("writing {}", dir.display())))
-    })?;
+    let mut files: Vec<(PathBuf, Vec<u8>)> = vec![(args.out.clone(), toml.into_bytes())];
+    files.extend(charts.into_iter().map(|(name, b)| (dir.join(name), b)));
     if let Some(r) = &args.residuals {
-        write_one(r, c.residuals_csv().into_bytes())?;
+        files.push((r.clone(), c.residuals_csv().into_bytes()));
     }
+    let mut inputs = vec![crate::output::Input {
+        path: &args.data,
+        flag: "--data",
+    }];
+    if let Some(m) = &args.muscle {
+        inputs.push(crate::output::Input {
+            path: m,
+            flag: "--muscle",
+        });
+    }
+    write_files(ctx, &files, &inputs)?;
     let text = match args.format {
         ReportFormatArg::Text => c.report(),
         ReportFormatArg::Json => {
             serde_json::to_string_pretty(&c).map_err(|e| CliError::Internal(e.into()))? + "\n"
         }
     };
-    write_stdout(&text)?;
-    eprintln!(
-        "wrote {} and {}/{stem}-residuals.{{svg,png}}",
-        args.out.display(),
-        dir.display()
-    );
-    Ok(())
+    write_stdout(&text)
 }
 
-pub(super) fn predict(args: PredictArgs) -> Result<(), CliError> {
+pub(super) fn predict(args: PredictArgs, ctx: Ctx) -> Result<(), CliError> {
     let model = ModelId::parse(&args.model).map_err(|e| input(anyhow::anyhow!("--model: {e}")))?;
     let muscle = args
         .muscle
@@ -128,8 +131,18 @@ pub(super) fn predict(args: PredictArgs) -> Result<(), CliError> {
         &text,
     )
     .map_err(calibrate_error)?;
+    let mut inputs = vec![crate::output::Input {
+        path: &args.data,
+        flag: "--data",
+    }];
+    if let Some(m) = &args.muscle {
+        inputs.push(crate::output::Input {
+            path: m,
+            flag: "--muscle",
+        });
+    }
     match &args.out {
-        Some(path) => write_one(path, out.into_bytes()),
+        Some(path) => write_files(ctx, &[(path.clone(), out.into_bytes())], &inputs),
         None => write_stdout(&out),
     }
 }

@@ -13,7 +13,8 @@ pub struct ChartArgs {
     /// The requirement spec (not needed for `thesis`).
     #[arg(long, value_name = "FILE")]
     pub spec: Option<PathBuf>,
-    /// Output folder (default ./charts for `thesis`, ./bpm-out/<spec name>/charts otherwise).
+    /// Output folder (default ./charts for `thesis`, ./bpm-out/<spec name>-chart-<kind>
+    /// otherwise).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// svg, png or both.
@@ -32,7 +33,7 @@ pub enum ChartFormatArg {
     Both,
 }
 
-pub(super) fn chart(args: ChartArgs) -> Result<(), CliError> {
+pub(super) fn chart(args: ChartArgs, ctx: Ctx) -> Result<(), CliError> {
     use crate::chart::{self, ChartKind, OutputFormat};
     let format = match args.format {
         ChartFormatArg::Svg => OutputFormat::Svg,
@@ -40,18 +41,15 @@ pub(super) fn chart(args: ChartArgs) -> Result<(), CliError> {
         ChartFormatArg::Both => OutputFormat::Both,
     };
     let internal = |e: chart::ChartError| CliError::Internal(e.into());
-    let (files, default_out) = if args.kind == "thesis" {
+    let (files, default_out, owner, inputs) = if args.kind == "thesis" {
         (
             chart::thesis_figures(format).map_err(internal)?,
             PathBuf::from("charts"),
+            crate::output::Owner::new("chart", "thesis figures 6-1 to 6-5"),
+            Vec::new(),
         )
     } else {
-        let name = if args.kind == "candidate" {
-            "candidates"
-        } else {
-            args.kind.as_str()
-        };
-        let kind = ChartKind::parse(name).map_err(|e| input(anyhow::anyhow!("{e}, thesis")))?;
+        let kind = ChartKind::parse(&args.kind).map_err(|e| input(anyhow::anyhow!("{e}, thesis")))?;
         let Some(path) = &args.spec else {
             return Err(input(anyhow::anyhow!(
                 "the {} chart needs --spec FILE (a requirement spec, e.g. specs/thesis-concentric.toml)",
@@ -64,11 +62,22 @@ pub(super) fn chart(args: ChartArgs) -> Result<(), CliError> {
             chart::ChartError::NotApplicable { .. } => input(e),
             other => internal(other),
         })?;
+        let name = [slug(&spec.name), "design".into()]
+            .into_iter()
+            .find(|s| !s.is_empty())
+            .unwrap_or_default();
         (
             files,
-            PathBuf::from("bpm-out")
-                .join(slug(&spec.name))
-                .join("charts"),
+            PathBuf::from("bpm-out").join(format!("{name}-chart-{}", kind.name())),
+            crate::output::Owner::new(
+                "chart",
+                format!(
+                    "{} chart of spec {}",
+                    kind.name(),
+                    crate::output::canonical(path).display()
+                ),
+            ),
+            vec![path.clone()],
         )
     };
     let out = args.out.unwrap_or(default_out);
@@ -82,9 +91,12 @@ pub(super) fn chart(args: ChartArgs) -> Result<(), CliError> {
             )
         })
         .collect();
-    crate::design::write_all(&out, &files).map_err(|e| {
-        CliError::Internal(anyhow::Error::new(e).context(format!("writing {}", out.display())))
-    })?;
-    eprintln!("wrote {} chart file(s) to {}", files.len(), out.display());
-    Ok(())
+    let inputs: Vec<crate::output::Input> = inputs
+        .iter()
+        .map(|p| crate::output::Input {
+            path: p,
+            flag: "--spec",
+        })
+        .collect();
+    write_result(ctx, &out, &owner, &files, &inputs)
 }

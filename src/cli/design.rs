@@ -15,9 +15,6 @@ pub struct DesignArgs {
     /// Evaluate only slice K of N of the grid (e.g. 2/8), for a job array; combine with `bpm merge`.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
-    /// No progress bar.
-    #[arg(long, short)]
-    pub quiet: bool,
     /// A muscle TOML to build the candidates from, instead of the spec's `design.muscle`.
     #[arg(long, value_name = "FILE")]
     pub muscle: Option<PathBuf>,
@@ -29,9 +26,10 @@ pub struct MergeArgs {
     /// Output folders of the shards.
     #[arg(value_name = "DIR", required = true)]
     pub dirs: Vec<PathBuf>,
-    /// Where to write the merged result.
+    /// Where to write the merged result (default: the folder an unsharded run of the spec
+    /// writes, ./bpm-out/<spec name>).
     #[arg(long, value_name = "DIR")]
-    pub out: PathBuf,
+    pub out: Option<PathBuf>,
 }
 
 /// The built-in example spec (thesis chapter 1 arm prosthesis).
@@ -57,18 +55,35 @@ fn parse_shard(s: &str) -> Result<Shard, CliError> {
     Ok(Shard { index, count })
 }
 
-/// A folder name from a spec name: lower case, letters, digits and dashes.
+/// A folder name from a spec name: lower case, letters and digits (any script), dashes between
+/// words. Empty when the name has no letter or digit.
 pub fn slug(name: &str) -> String {
     let mut out = String::new();
     for ch in name.chars() {
-        if ch.is_ascii_alphanumeric() {
-            out.push(ch.to_ascii_lowercase());
+        if ch.is_alphanumeric() {
+            out.extend(ch.to_lowercase());
         } else if !out.ends_with('-') && !out.is_empty() {
             out.push('-');
         }
     }
-    let out = out.trim_end_matches('-').to_string();
-    if out.is_empty() { "design".into() } else { out }
+    out.trim_end_matches('-').to_string()
+}
+
+/// The default folder name of a spec: its name's slug, else its file stem's, else `design`;
+/// a shard gets `-shard-K-of-N` after it so it never lands on the unsharded result.
+fn folder_name(name: &str, file: &str, shard: Shard) -> String {
+    let stem = std::path::Path::new(file)
+        .file_stem()
+        .map_or(String::new(), |s| slug(&s.to_string_lossy()));
+    let base = [slug(name), stem]
+        .into_iter()
+        .find(|s| !s.is_empty())
+        .unwrap_or_else(|| "design".into());
+    if shard == Shard::ALL {
+        base
+    } else {
+        format!("{base}-shard-{}-of-{}", shard.index, shard.count)
+    }
 }
 
 fn progress_bar(total: u64, quiet: bool) -> indicatif::ProgressBar {
@@ -89,48 +104,94 @@ fn progress_bar(total: u64, quiet: bool) -> indicatif::ProgressBar {
     bar
 }
 
-/// Where a design run writes.
-enum OutDir {
-    /// Exactly this folder.
-    Exact(PathBuf),
-    /// A folder named after the spec inside this one.
-    PerSpec(PathBuf),
+/// A spec read and validated, with where it came from.
+struct Loaded {
+    spec: crate::spec::DesignSpec,
+    source: crate::design::SpecSource,
+    /// The files it reads (for the rule that no output is an input).
+    inputs: Vec<PathBuf>,
 }
 
-impl OutDir {
-    /// `--out` as given for one spec, or `./bpm-out/<spec name>`.
-    fn single(out: &Option<PathBuf>) -> OutDir {
-        out.clone()
-            .map_or_else(|| OutDir::PerSpec("bpm-out".into()), OutDir::Exact)
-    }
-}
-
-fn design_one(
+fn load(
     text: &str,
-    file: &str,
-    base: &std::path::Path,
-    out: &OutDir,
-    shard: Shard,
-    quiet: bool,
+    source: crate::design::SpecSource,
+    path: Option<&std::path::Path>,
     muscle: Option<&std::path::Path>,
-) -> Result<PathBuf, CliError> {
-    let mut spec = crate::spec::parse(file, text, base).map_err(input)?;
-    if let Some(path) = muscle {
-        let m = crate::muscle_file::load(path).map_err(input)?;
-        spec.family = crate::spec::MuscleFamily::from_muscle(path.display().to_string(), m);
+) -> Result<Loaded, CliError> {
+    let mut spec = crate::spec::parse(&source.file, text, &source.base).map_err(input)?;
+    let mut inputs: Vec<PathBuf> = path.into_iter().map(PathBuf::from).collect();
+    if let Some(p) = muscle {
+        let m = crate::muscle_file::load(p).map_err(input)?;
+        spec.family = crate::spec::MuscleFamily::from_muscle(p.display().to_string(), m);
+        inputs.push(p.to_path_buf());
+    } else if spec.family.source != "doumit-pet" {
+        inputs.push(PathBuf::from(&spec.family.source));
     }
-    let out = match out {
-        OutDir::Exact(dir) => dir.clone(),
-        OutDir::PerSpec(root) => root.join(slug(&spec.name)),
-    };
-    let total = spec.grid.candidates() / shard.count;
-    let bar = progress_bar(total, quiet);
+    Ok(Loaded {
+        spec,
+        source,
+        inputs,
+    })
+}
+
+/// Refuse up front a sweep that would run longer than [`crate::sweep::MAX_RUN_SECONDS`], and
+/// tell the user how long a long one will take.
+fn check_bounds(ctx: Ctx, l: &Loaded, shard: Shard) -> Result<(), CliError> {
+    let est = crate::sweep::estimate(&l.spec, shard);
+    let limit = crate::sweep::MAX_RUN_SECONDS;
+    let show = |s: f64| crate::units::format_si(s, crate::units::Dimension::Time);
+    if est.seconds > limit {
+        let shards = (est.seconds / limit).ceil().max(2.0);
+        return Err(input(anyhow::anyhow!(
+            "{}: the sweep of {} candidates would take about {} on {} threads (measured on {} of its cells); \
+             the limit of one run is {}. Split it with --shard K/{shards} (and `bpm merge`), or coarsen [sweep]",
+            l.source.file,
+            est.candidates,
+            show(est.seconds),
+            rayon::current_num_threads(),
+            est.sampled_cells,
+            show(limit)
+        )));
+    }
+    if est.seconds > 10.0 {
+        ctx.note(&format!(
+            "{}: {} candidates, about {} on {} threads",
+            l.spec.name,
+            est.candidates,
+            show(est.seconds),
+            rayon::current_num_threads()
+        ));
+    }
+    Ok(())
+}
+
+/// Run one loaded spec into `out`; the verdict is printed to stdout.
+fn design_one(
+    ctx: Ctx,
+    l: &Loaded,
+    out: &std::path::Path,
+    shard: Shard,
+) -> Result<crate::design::Verdict, CliError> {
+    check_bounds(ctx, l, shard)?;
+    let spec = &l.spec;
+    let inputs: Vec<crate::output::Input> = l
+        .inputs
+        .iter()
+        .map(|p| crate::output::Input {
+            path: p,
+            flag: "an input of the spec",
+        })
+        .collect();
+    // Refuse a bad --out before the sweep, not after it.
+    crate::output::check_dir_not_input(out, &inputs).map_err(output_error)?;
+    let total = spec.grid.candidates().div_ceil(shard.count);
+    let bar = progress_bar(total, ctx.quiet);
     let t0 = std::time::Instant::now();
     let visible = std::sync::atomic::AtomicBool::new(false);
     let tick = |n: u64| {
         bar.inc(n);
         // Only runs longer than about a second get a bar.
-        if !quiet
+        if !ctx.quiet
             && t0.elapsed().as_secs_f64() > 1.0
             && !visible.swap(true, std::sync::atomic::Ordering::Relaxed)
         {
@@ -141,73 +202,93 @@ fn design_one(
         }
     };
     bar.set_message(spec.name.clone());
-    let files = crate::design::run(&spec, file, base, shard, &tick);
+    let note = |s: &str| ctx.note(&format!("{}: {s}", spec.name));
+    let rendered = crate::design::run(spec, &l.source, shard, &tick, &note);
     bar.finish_and_clear();
-    let files = files.map_err(|e| CliError::Internal(e.into()))?;
-    crate::design::write_all(&out, &files).map_err(|e| {
-        CliError::Internal(anyhow::Error::new(e).context(format!("writing {}", out.display())))
-    })?;
-    Ok(out)
+    let rendered = rendered.map_err(|e| CliError::Internal(e.into()))?;
+    let owner = crate::design::SpecSource::owner(&l.source.id, shard);
+    write_result(ctx, out, &owner, &rendered.files, &inputs)?;
+    write_stdout(&format!(
+        "{}: {} (in {})\n",
+        spec.name,
+        rendered.verdict.line(),
+        out.display()
+    ))?;
+    Ok(rendered.verdict)
 }
 
-pub(super) fn design(args: DesignArgs) -> Result<(), CliError> {
+fn source_of(path: &std::path::Path) -> crate::design::SpecSource {
+    let base = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    crate::design::SpecSource {
+        file: path.display().to_string(),
+        id: crate::output::canonical(path).display().to_string(),
+        base,
+    }
+}
+
+pub(super) fn design(args: DesignArgs, ctx: Ctx) -> Result<(), CliError> {
     let shard = args
         .shard
         .as_deref()
         .map(parse_shard)
         .transpose()?
         .unwrap_or(Shard::ALL);
-    let cwd = PathBuf::from(".");
+    // Read and validate every spec first; a bad one is reported and the others still run.
+    let mut loaded: Vec<Result<Loaded, CliError>> = Vec::new();
     if args.specs.is_empty() {
-        let dir = design_one(
-            BUILTIN_SPEC.1,
-            BUILTIN_SPEC.0,
-            &cwd,
-            &OutDir::single(&args.out),
-            shard,
-            args.quiet,
-            args.muscle.as_deref(),
-        )?;
-        eprintln!("wrote {}", dir.display());
-        return Ok(());
+        let source = crate::design::SpecSource {
+            file: BUILTIN_SPEC.0.into(),
+            id: "built-in arm-prosthesis".into(),
+            base: PathBuf::from("."),
+        };
+        loaded.push(load(BUILTIN_SPEC.1, source, None, args.muscle.as_deref()));
     }
-    let several = args.specs.len() > 1;
-    let mut failed = 0;
     for path in &args.specs {
-        let file = path.display().to_string();
-        let result = std::fs::read_to_string(path)
-            .map_err(|e| input(anyhow::anyhow!("{file}: cannot read the spec: {e}")))
-            .and_then(|text| {
-                let base = path.parent().map_or(cwd.clone(), |p| {
-                    if p.as_os_str().is_empty() {
-                        cwd.clone()
-                    } else {
-                        p.to_path_buf()
+        loaded.push(
+            std::fs::read_to_string(path)
+                .map_err(|e| {
+                    input(anyhow::anyhow!(
+                        "{}: cannot read the spec: {e}",
+                        path.display()
+                    ))
+                })
+                .and_then(|text| {
+                    load(&text, source_of(path), Some(path), args.muscle.as_deref())
+                }),
+        );
+    }
+    let several = loaded.len() > 1;
+    let root = args.out.clone().unwrap_or_else(|| PathBuf::from("bpm-out"));
+    let mut used: Vec<String> = Vec::new();
+    let (mut failed, mut infeasible) = (0usize, Vec::new());
+    for l in loaded {
+        let result = l.and_then(|l| {
+            let out = match (&args.out, several) {
+                (Some(dir), false) => dir.clone(),
+                _ => {
+                    // Two specs of one batch never share a folder: a repeated name gets -2, -3, …
+                    let name = folder_name(&l.spec.name, &l.source.file, shard);
+                    let mut unique = name.clone();
+                    let mut k = 2;
+                    while used.contains(&unique) {
+                        unique = format!("{name}-{k}");
+                        k += 1;
                     }
-                });
-                let out = if several {
-                    OutDir::PerSpec(args.out.clone().unwrap_or_else(|| "bpm-out".into()))
-                } else {
-                    OutDir::single(&args.out)
-                };
-                design_one(
-                    &text,
-                    &file,
-                    &base,
-                    &out,
-                    shard,
-                    args.quiet,
-                    args.muscle.as_deref(),
-                )
-            });
+                    used.push(unique.clone());
+                    root.join(unique)
+                }
+            };
+            design_one(ctx, &l, &out, shard).map(|v| (l.spec.name.clone(), v))
+        });
         match result {
-            Ok(dir) => eprintln!("wrote {}", dir.display()),
-            Err(e) if several => {
+            Ok((name, crate::design::Verdict::Infeasible(_))) => infeasible.push(name),
+            Ok(_) => {}
+            Err(e) if several && e.exit_code() == 2 => {
                 failed += 1;
                 eprintln!("error: {}", e.error());
-                if e.exit_code() == 1 {
-                    return Err(e);
-                }
             }
             Err(e) => return Err(e),
         }
@@ -215,17 +296,44 @@ pub(super) fn design(args: DesignArgs) -> Result<(), CliError> {
     if failed > 0 {
         return Err(input(anyhow::anyhow!(
             "{failed} of {} specs failed; the others were written",
-            args.specs.len()
+            args.specs.len().max(1)
+        )));
+    }
+    if !infeasible.is_empty() {
+        return Err(CliError::NoFeasible(anyhow::anyhow!(
+            "no feasible design for {}",
+            infeasible.join(", ")
         )));
     }
     Ok(())
 }
 
-pub(super) fn merge(args: MergeArgs) -> Result<(), CliError> {
-    let files = crate::design::merge(&args.dirs).map_err(input)?;
-    crate::design::write_all(&args.out, &files).map_err(|e| {
-        CliError::Internal(anyhow::Error::new(e).context(format!("writing {}", args.out.display())))
-    })?;
-    eprintln!("wrote {}", args.out.display());
+pub(super) fn merge(args: MergeArgs, ctx: Ctx) -> Result<(), CliError> {
+    let note = |s: &str| ctx.note(s);
+    let merged = crate::design::merge(&args.dirs, &note).map_err(input)?;
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from("bpm-out").join(folder_name(&merged.spec_name, "", Shard::ALL))
+    });
+    let inputs: Vec<crate::output::Input> = args
+        .dirs
+        .iter()
+        .map(|p| crate::output::Input {
+            path: p,
+            flag: "a shard folder to merge",
+        })
+        .collect();
+    write_result(ctx, &out, &merged.owner, &merged.rendered.files, &inputs)?;
+    write_stdout(&format!(
+        "{}: {} (in {})\n",
+        merged.spec_name,
+        merged.rendered.verdict.line(),
+        out.display()
+    ))?;
+    if let crate::design::Verdict::Infeasible(_) = merged.rendered.verdict {
+        return Err(CliError::NoFeasible(anyhow::anyhow!(
+            "no feasible design for {}",
+            merged.spec_name
+        )));
+    }
     Ok(())
 }

@@ -28,7 +28,7 @@ pub struct IdentifyArgs {
     pub decimate: usize,
 }
 
-pub(super) fn identify(args: IdentifyArgs) -> Result<(), CliError> {
+pub(super) fn identify(args: IdentifyArgs, _ctx: Ctx) -> Result<(), CliError> {
     use crate::calibrate::identify as id;
     let dt = args
         .dt

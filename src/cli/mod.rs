@@ -30,7 +30,47 @@ pub struct Cli {
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
+    /// Flags every subcommand takes.
+    #[command(flatten)]
+    pub common: CommonArgs,
 }
+
+/// Flags that every subcommand takes, before or after its name.
+#[derive(Debug, clap::Args)]
+pub struct CommonArgs {
+    /// Print only results and errors: no progress, no `wrote …` lines.
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
+    /// Worker threads for the sweep, the speed search and the model evaluations (default: one
+    /// per core). Results do not depend on it.
+    #[arg(long, value_name = "N", global = true)]
+    pub threads: Option<usize>,
+    /// Replace a result folder that another command or another spec wrote, or write into a
+    /// non-empty folder that bpm did not write (its other files are left alone).
+    #[arg(long, global = true)]
+    pub force: bool,
+}
+
+/// The validated common flags, passed to every command.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Ctx {
+    /// `--quiet`.
+    pub quiet: bool,
+    /// `--force`.
+    pub force: bool,
+}
+
+impl Ctx {
+    /// A note for the user on stderr (silenced by `--quiet`).
+    pub fn note(&self, text: &str) {
+        if !self.quiet {
+            eprintln!("{text}");
+        }
+    }
+}
+
+/// Largest `--threads`.
+pub const MAX_THREADS: usize = 1024;
 
 /// Subcommands.
 #[derive(Debug, Subcommand)]
@@ -53,11 +93,14 @@ pub enum Command {
     Identify(IdentifyArgs),
 }
 
-/// A failure, classified by exit code.
+/// A failure, classified by exit code: 1 internal or I/O, 2 bad input, 3 no feasible design.
 #[derive(Debug)]
 pub enum CliError {
     /// Bad input: exit code 2.
     Input(anyhow::Error),
+    /// The run succeeded but a spec has no feasible design: exit code 3. Its results were
+    /// written and its verdict printed.
+    NoFeasible(anyhow::Error),
     /// Internal failure: exit code 1.
     Internal(anyhow::Error),
 }
@@ -67,13 +110,14 @@ impl CliError {
     pub fn exit_code(&self) -> i32 {
         match self {
             CliError::Input(_) => 2,
+            CliError::NoFeasible(_) => 3,
             CliError::Internal(_) => 1,
         }
     }
     /// The underlying error with its causes.
     pub fn error(&self) -> &anyhow::Error {
         match self {
-            CliError::Input(e) | CliError::Internal(e) => e,
+            CliError::Input(e) | CliError::Internal(e) | CliError::NoFeasible(e) => e,
         }
     }
 }
@@ -103,30 +147,68 @@ fn read_text(path: &std::path::Path) -> Result<String, CliError> {
         .map_err(|e| input(anyhow::anyhow!("{}: cannot read: {e}", path.display())))
 }
 
-fn write_one(path: &std::path::Path, bytes: Vec<u8>) -> Result<(), CliError> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(std::path::Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .ok_or_else(|| input(anyhow::anyhow!("{}: not a file name", path.display())))?;
-    crate::design::write_all(dir, &[(name, bytes)]).map_err(|e| {
-        CliError::Internal(anyhow::Error::new(e).context(format!("writing {}", path.display())))
-    })
+fn output_error(e: crate::output::OutputError) -> CliError {
+    if e.is_input() {
+        CliError::Input(e.into())
+    } else {
+        CliError::Internal(e.into())
+    }
+}
+
+/// Write a result folder under the rules of [`crate::output`] and say so.
+fn write_result(
+    ctx: Ctx,
+    dir: &std::path::Path,
+    owner: &crate::output::Owner,
+    files: &[(String, Vec<u8>)],
+    inputs: &[crate::output::Input],
+) -> Result<(), CliError> {
+    crate::output::write_result(dir, owner, files, inputs, ctx.force).map_err(output_error)?;
+    ctx.note(&format!("wrote {}", dir.display()));
+    Ok(())
+}
+
+/// Write single output files, none of which may be an input, and say so.
+fn write_files(
+    ctx: Ctx,
+    files: &[(PathBuf, Vec<u8>)],
+    inputs: &[crate::output::Input],
+) -> Result<(), CliError> {
+    crate::output::write_files(files, inputs).map_err(output_error)?;
+    for (p, _) in files {
+        ctx.note(&format!("wrote {}", p.display()));
+    }
+    Ok(())
+}
+
+fn set_threads(n: Option<usize>) -> Result<(), CliError> {
+    let Some(n) = n else { return Ok(()) };
+    if n == 0 || n > MAX_THREADS {
+        return Err(input(anyhow::anyhow!(
+            "--threads: must be a whole number from 1 to {MAX_THREADS}, got {n}; e.g. --threads 2"
+        )));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build_global()
+        .map_err(|e| CliError::Internal(anyhow::Error::new(e).context("starting the thread pool")))
 }
 
 /// Run a parsed command line.
 pub fn run(cli: Cli) -> Result<(), CliError> {
+    set_threads(cli.common.threads)?;
+    let ctx = Ctx {
+        quiet: cli.common.quiet,
+        force: cli.common.force,
+    };
     match cli.command {
         Command::Validate(args) => validate::validate(args),
-        Command::Design(args) => design::design(args),
-        Command::Merge(args) => design::merge(args),
-        Command::Simulate(args) => simulate::simulate(*args),
-        Command::Chart(args) => chart::chart(args),
-        Command::Calibrate(args) => calibrate::calibrate(args),
-        Command::Predict(args) => calibrate::predict(args),
-        Command::Identify(args) => identify::identify(args),
+        Command::Design(args) => design::design(args, ctx),
+        Command::Merge(args) => design::merge(args, ctx),
+        Command::Simulate(args) => simulate::simulate(*args, ctx),
+        Command::Chart(args) => chart::chart(args, ctx),
+        Command::Calibrate(args) => calibrate::calibrate(args, ctx),
+        Command::Predict(args) => calibrate::predict(args, ctx),
+        Command::Identify(args) => identify::identify(args, ctx),
     }
 }

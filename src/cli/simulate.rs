@@ -52,9 +52,9 @@ pub struct SimulateArgs {
     /// Run the constant-volume tank test of thesis 7.3 with this volume (e.g. 0.35L) instead.
     #[arg(long, value_name = "VOLUME")]
     pub tank: Option<String>,
-    /// Output folder.
+    /// Output folder (default ./bpm-out/simulate-<prototype or muscle file name>).
     #[arg(long, value_name = "DIR")]
-    pub out: PathBuf,
+    pub out: Option<PathBuf>,
 }
 
 /// `--area-basis` values.
@@ -66,7 +66,7 @@ pub enum AreaBasisArg {
     Gauge,
 }
 
-pub(super) fn simulate(args: SimulateArgs) -> Result<(), CliError> {
+pub(super) fn simulate(args: SimulateArgs, ctx: Ctx) -> Result<(), CliError> {
     use crate::simulate::{self as sim, AreaBasis};
     use crate::units::Dimension;
     let supply = quantity("supply", &args.supply, Dimension::Pressure)?;
@@ -156,9 +156,22 @@ pub(super) fn simulate(args: SimulateArgs) -> Result<(), CliError> {
         other => input(other),
     })?;
     let files: Vec<(String, Vec<u8>)> = files;
-    crate::design::write_all(&args.out, &files).map_err(|e| {
-        CliError::Internal(anyhow::Error::new(e).context(format!("writing {}", args.out.display())))
-    })?;
-    eprintln!("wrote {}", args.out.display());
-    Ok(())
+    let mut inputs = Vec::new();
+    if let Some(m) = &args.muscle {
+        inputs.push(crate::output::Input {
+            path: m,
+            flag: "--muscle",
+        });
+    }
+    let owner = crate::output::Owner::new("simulate", "a simulation");
+    let out = args.out.clone().unwrap_or_else(|| {
+        let name = match &args.muscle {
+            Some(m) => m
+                .file_stem()
+                .map_or(String::new(), |s| slug(&s.to_string_lossy())),
+            None => slug(&req.source),
+        };
+        PathBuf::from("bpm-out").join(format!("simulate-{name}").trim_end_matches('-'))
+    });
+    write_result(ctx, &out, &owner, &files, &inputs)
 }

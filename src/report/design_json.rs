@@ -2,7 +2,8 @@
 
 use super::round_to as r;
 use crate::spec::DesignSpec;
-use crate::sweep::{Candidate, SweepState};
+use crate::sweep::speed::SpeedOutcome;
+use crate::sweep::{Candidate, Shard, SweepState};
 use serde_json::{Value, json};
 
 fn opt(x: Option<f64>, scale: f64, digits: i32) -> Value {
@@ -45,26 +46,46 @@ pub struct RunInfo {
 }
 
 /// `summary.json`.
+///
+/// `feasible` counts the candidates known to meet every requirement: with a speed requirement,
+/// those that passed the simulation (`feasible_static` is then the count before it), so that
+/// `feasible > 0` always comes with a `best`. `verdict` is the reason when there is no best (or
+/// the note that a shard is partial).
 pub fn summary(
     spec: &DesignSpec,
     st: &SweepState,
-    ranked: &[Candidate],
+    speed: &SpeedOutcome,
     info: RunInfo,
-    nearest: Option<&str>,
+    verdict: Option<&str>,
+    partial: Option<Shard>,
 ) -> String {
-    let v = json!({
+    let ranked = &speed.ranked;
+    let feasible = match (&spec.speed, partial) {
+        (Some(_), None) => (speed.simulated - speed.misses.len()) as u64,
+        _ => st.feasible,
+    };
+    let mut v = json!({
         "spec": spec.name,
         "mode": spec.mode.name(),
         "objective": spec.objective.name(),
         "grid_candidates": spec.grid.candidates(),
         "candidates_evaluated": st.evaluated,
         "invalid_geometry": st.invalid,
-        "feasible": st.feasible,
+        "feasible": feasible,
         "elapsed_s": r(info.elapsed_s, 3),
         "threads": info.threads,
         "best": ranked.first().map_or(Value::Null, candidate),
-        "nearest_miss": nearest.map_or(Value::Null, |s| json!(s)),
+        "verdict": verdict.map_or(Value::Null, |s| json!(s)),
     });
+    if let Some(sh) = partial {
+        v["partial"] = json!(format!("shard {}/{}", sh.index, sh.count));
+    }
+    if spec.speed.is_some() && partial.is_none() {
+        v["feasible_static"] = json!(st.feasible);
+        v["speed_simulated"] = json!(speed.simulated);
+        v["speed_passed"] = json!(feasible);
+        v["speed_search_stopped_at_limit"] = json!(speed.stopped_at_limit);
+    }
     let mut s = serde_json::to_string_pretty(&v).expect("json serialises");
     s.push('\n');
     s

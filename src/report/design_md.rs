@@ -226,7 +226,7 @@ fn speed_section(spec: &DesignSpec, speed: &SpeedOutcome, out: &mut String) {
     let _ = writeln!(
         out,
         "Required: {}, lifting the required force as a hanging mass through a valve of {} ({} basis) from {supply}. \
-         {} short-listed candidates simulated; {} pass, {} miss.\n",
+         {} candidates simulated, best first down the static ranking of {} feasible ones; {} pass, {} miss.\n",
         req.join(" and "),
         q(sp.inlet_area_m2, Dimension::Area),
         match sp.area_basis {
@@ -234,6 +234,7 @@ fn speed_section(spec: &DesignSpec, speed: &SpeedOutcome, out: &mut String) {
             crate::simulate::AreaBasis::Gauge => "gauge",
         },
         speed.simulated,
+        speed.feasible_static,
         speed.simulated - speed.misses.len(),
         speed.misses.len()
     );
@@ -255,16 +256,61 @@ fn speed_section(spec: &DesignSpec, speed: &SpeedOutcome, out: &mut String) {
     }
 }
 
-/// `report.md`.
+/// The verdict when candidates meet the static requirements but none that was simulated meets
+/// the speed requirement (`None` otherwise).
+pub fn speed_verdict(speed: &SpeedOutcome) -> Option<String> {
+    if !speed.ranked.is_empty() || speed.simulated == 0 {
+        return None;
+    }
+    let v = |m: &crate::sweep::speed::SpeedMiss| m.candidate.sim_velocity_m_s.unwrap_or(0.0);
+    let fastest = speed
+        .misses
+        .iter()
+        .max_by(|a, b| v(a).total_cmp(&v(b)).then(b.candidate.index.cmp(&a.candidate.index)))?;
+    let of = if speed.stopped_at_limit {
+        format!(
+            "the first {} of {} statically feasible candidates were simulated (the search stops at {})",
+            speed.simulated,
+            speed.feasible_static,
+            crate::sweep::speed::MAX_SIMULATED
+        )
+    } else {
+        format!(
+            "all {} statically feasible candidates were simulated",
+            speed.simulated
+        )
+    };
+    Some(format!(
+        "none meets the speed requirement ({of}); the fastest, {}, reaches {} ({})",
+        design_vars(&fastest.candidate),
+        fastest
+            .candidate
+            .sim_velocity_m_s
+            .map_or("-".into(), |x| q(x, Dimension::Velocity)),
+        fastest.reason
+    ))
+}
+
+/// `report.md`. `partial` names the shard when the sweep covered only a slice of the grid.
 pub fn render(
     spec: &DesignSpec,
     st: &SweepState,
     speed: &SpeedOutcome,
     nearest: Option<&str>,
+    partial: Option<crate::sweep::Shard>,
 ) -> String {
     let ranked = &speed.ranked;
     let mut out = String::new();
     let _ = writeln!(out, "# Design report: {}\n", spec.name);
+    if let Some(sh) = partial {
+        let _ = writeln!(
+            out,
+            "> **Partial result: shard {}/{} of the grid.** The candidates below are the best of \
+             this slice only, and the speed requirement is not judged here. Merge all {} shards \
+             with `bpm merge` for the design verdict.\n",
+            sh.index, sh.count, sh.count
+        );
+    }
     let _ = writeln!(out, "- Mode: {} — {}", spec.mode.name(), requirement(spec));
     let lim = &spec.limits;
     let _ = writeln!(
@@ -321,23 +367,8 @@ pub fn render(
     if let Some(s) = nearest {
         let _ = writeln!(out, "**No feasible design:** {s}.\n");
     }
-    if speed.ranked.is_empty() && speed.simulated > 0 {
-        let fastest = speed.misses.iter().max_by(|a, b| {
-            let v =
-                |m: &crate::sweep::speed::SpeedMiss| m.candidate.sim_velocity_m_s.unwrap_or(0.0);
-            v(a).total_cmp(&v(b))
-        });
-        if let Some(f) = fastest {
-            let _ = writeln!(
-                out,
-                "**No short-listed candidate meets the speed requirement:** the fastest, {}, reaches {} ({}).\n",
-                design_vars(&f.candidate),
-                f.candidate
-                    .sim_velocity_m_s
-                    .map_or("-".into(), |v| q(v, Dimension::Velocity)),
-                f.reason
-            );
-        }
+    if let Some(v) = speed_verdict(speed) {
+        let _ = writeln!(out, "**No feasible design:** {v}.\n");
     }
     if let Some(best) = ranked.first() {
         let _ = writeln!(out, "## Best candidates\n");

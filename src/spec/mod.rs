@@ -148,6 +148,11 @@ pub struct Limits {
     pub max_diameter_m: f64,
 }
 
+/// Largest grid a spec may ask for, candidates (10¹²: about 4 hours at 70 M/s). Larger grids
+/// are refused when the spec is read; the run itself is also refused up front when its measured
+/// estimate exceeds [`crate::sweep::MAX_RUN_SECONDS`].
+pub const MAX_CANDIDATES: u64 = 1_000_000_000_000;
+
 /// The sweep axes, in SI. Every axis has at least one value.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Grid {
@@ -164,13 +169,19 @@ pub struct Grid {
 }
 
 impl Grid {
-    /// Number of geometry cells (n × D_o × fixture ratio).
+    /// Number of geometry cells (n × D_o × fixture ratio); `u64::MAX` if that overflows (a
+    /// validated spec never does: see [`MAX_CANDIDATES`]).
     pub fn cells(&self) -> u64 {
-        (self.turns.len() * self.d_o_m.len() * self.fixture_ratio.len()) as u64
+        [self.d_o_m.len(), self.fixture_ratio.len()]
+            .iter()
+            .try_fold(self.turns.len() as u64, |a, &b| a.checked_mul(b as u64))
+            .unwrap_or(u64::MAX)
     }
-    /// Number of candidate designs (cells × pressures).
+    /// Number of candidate designs (cells × pressures); `u64::MAX` if that overflows.
     pub fn candidates(&self) -> u64 {
-        self.cells() * self.pressure_pa.len() as u64
+        self.cells()
+            .checked_mul(self.pressure_pa.len() as u64)
+            .unwrap_or(u64::MAX)
     }
     /// (turns, D_o, ratio) of cell `c`; cells run n slowest, ratio fastest.
     pub fn cell(&self, c: u64) -> (f64, f64, f64) {
@@ -453,7 +464,11 @@ impl Validator<'_> {
                                 format!("{key}: without steps, from and to must be whole numbers"),
                             ));
                         }
-                        (to - from) as usize + 1
+                        let n = to - from + 1.0;
+                        if n > 1e7 {
+                            return Err(self.err(span, format!("{key}: from {from} to {to} is {n} values; keep a range at most 10000000 values long")));
+                        }
+                        n as usize
                     }
                     None => {
                         return Err(self.err(
@@ -685,12 +700,25 @@ impl Validator<'_> {
                 (Mode::Concentric { .. }, None) => vec![THESIS_ANGLES.1],
             },
         };
-        if grid.candidates() > 1_000_000_000_000 {
+        if grid.candidates() > MAX_CANDIDATES {
+            let exact = [
+                grid.d_o_m.len(),
+                grid.turns.len(),
+                grid.pressure_pa.len(),
+                grid.fixture_ratio.len(),
+            ]
+            .iter()
+            .fold(1u128, |a, &b| a * b as u128);
             return Err(self.err(
                 raw.sweep_span.clone(),
                 format!(
-                    "[sweep] has {} candidates; keep it under 10^12",
-                    grid.candidates()
+                    "[sweep] has {exact} candidates (d_o {} × n {} × pressure {} × fixture_ratio {}); \
+                     keep it at most 10^12 (e.g. d_o steps = 1001, pressure steps = 51), or split a \
+                     large design space into several specs",
+                    grid.d_o_m.len(),
+                    grid.turns.len(),
+                    grid.pressure_pa.len(),
+                    grid.fixture_ratio.len()
                 ),
             ));
         }

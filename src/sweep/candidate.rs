@@ -94,4 +94,30 @@ impl Candidate {
     pub fn feasible(&self) -> bool {
         self.shortfall == 0.0
     }
+
+    /// True when every quantity the requirements judge (force, force range, stroke, stiffness,
+    /// lengths, diameter, air) is a finite number. A model that returns NaN or ±∞ for a design
+    /// gives no answer about it, so such a candidate is never feasible.
+    pub fn judged_finite(&self) -> bool {
+        let opt = |x: Option<f64>| x.is_none_or(f64::is_finite);
+        [
+            self.force_n,
+            self.rest_length_m,
+            self.max_diameter_m,
+            self.air_m3,
+        ]
+        .iter()
+        .all(|x| x.is_finite())
+            && [
+                self.contracted_length_m,
+                self.operating_length_m,
+                self.stroke_m,
+                self.force_min_n,
+                self.force_max_n,
+                self.stiffness_n_per_m,
+                self.operating_pressure_pa,
+            ]
+            .into_iter()
+            .all(opt)
+    }
 }

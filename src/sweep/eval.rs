@@ -27,17 +27,43 @@ fn free_air(v0: f64, v1: f64, p_pa: f64) -> f64 {
     ((p_pa + ATMOSPHERE_PA) * v1 - ATMOSPHERE_PA * v0) / ATMOSPHERE_PA
 }
 
-/// Fill in misses, shortfall, margins and score.
+/// Relative tolerance of every requirement and limit check, dimensionless.
+///
+/// A requirement `x ≥ x_req` is met when `x ≥ x_req (1 − REL_TOL)`, a limit `x ≤ x_max` when
+/// `x ≤ x_max (1 + REL_TOL)`, and the stiffness band `|k − k_req| ≤ tol k_req` within
+/// `REL_TOL k_req`. 10⁻⁹ is far above the round-off of the geometry (a full-stroke end angle is
+/// solved to ~10⁻¹⁵ relative, so its stroke equals the requirement only to round-off) and far
+/// below any difference a designer could mean: 10⁻⁹ of a 5 cm stroke is 50 pm.
+pub const REL_TOL: f64 = 1e-9;
+
+/// How far `achieved` falls short of `required` (0 within [`REL_TOL`]).
+fn short_of(required: f64, achieved: f64) -> f64 {
+    let d = required - achieved;
+    if d <= REL_TOL * required.abs() { 0.0 } else { d }
+}
+
+/// How far `value` exceeds `limit` (0 within [`REL_TOL`]; an infinite limit is never exceeded).
+fn over(value: f64, limit: f64) -> f64 {
+    let d = value - limit;
+    if d <= REL_TOL * limit.abs() { 0.0 } else { d }
+}
+
+/// Fill in misses, shortfall, margins and score. A candidate whose judged quantities are not all
+/// finite gets an infinite shortfall (it is never feasible); the sweep counts it as invalid.
 pub fn finish(spec: &DesignSpec, c: &mut Candidate) {
     let lim = &spec.limits;
     let f_req = spec.mode.force_n();
     let mut m = Misses {
-        force_n: (f_req - c.force_n).max(0.0),
-        pressure_pa: (c.operating_pressure_pa.unwrap_or(c.pressure_pa) - lim.max_pressure_pa)
-            .max(0.0),
-        length_m: (c.rest_length_m.max(c.operating_length_m.unwrap_or(0.0)) - lim.max_length_m)
-            .max(0.0),
-        diameter_m: (c.max_diameter_m - lim.max_diameter_m).max(0.0),
+        force_n: short_of(f_req, c.force_n),
+        pressure_pa: over(
+            c.operating_pressure_pa.unwrap_or(c.pressure_pa),
+            lim.max_pressure_pa,
+        ),
+        length_m: over(
+            c.rest_length_m.max(c.operating_length_m.unwrap_or(0.0)),
+            lim.max_length_m,
+        ),
+        diameter_m: over(c.max_diameter_m, lim.max_diameter_m),
         ..Misses::default()
     };
     c.force_margin = (c.force_n - f_req) / f_req;
@@ -51,7 +77,7 @@ pub fn finish(spec: &DesignSpec, c: &mut Candidate) {
     match spec.mode {
         Mode::Concentric { stroke_m, .. } => {
             let s = c.stroke_m.unwrap_or(0.0);
-            m.stroke_m = (stroke_m - s).max(0.0);
+            m.stroke_m = short_of(stroke_m, s);
             rel[4] = m.stroke_m / stroke_m;
             c.margin = c.force_margin.min((s - stroke_m) / stroke_m);
         }
@@ -61,13 +87,18 @@ pub fn finish(spec: &DesignSpec, c: &mut Candidate) {
             ..
         } => {
             let dev = (c.stiffness_n_per_m.unwrap_or(0.0) - k).abs();
-            m.stiffness_n_per_m = (dev - tolerance * k).max(0.0);
+            let d = dev - tolerance * k;
+            m.stiffness_n_per_m = if d <= REL_TOL * k { 0.0 } else { d };
             rel[4] = m.stiffness_n_per_m / k;
             c.margin = c.force_margin.min((tolerance * k - dev) / k);
         }
     }
     c.misses = m;
-    c.shortfall = rel.iter().copied().fold(0.0, f64::max);
+    c.shortfall = if c.judged_finite() {
+        rel.iter().copied().fold(0.0, f64::max)
+    } else {
+        f64::INFINITY
+    };
     c.score = score(c, &spec.objective);
 }
 

@@ -80,7 +80,23 @@ impl SweepState {
     }
 
     /// Count a candidate and keep a copy only if it enters a list (most do not).
-    fn offer(&mut self, c: &Candidate) {
+    fn offer(&mut self, c: &Candidate, cell: u64) {
+        if !c.judged_finite() {
+            // No answer is not a miss: it is counted with the impossible geometries, and never
+            // kept (a NaN has no place in an ordering or in the JSON state).
+            self.invalid += 1;
+            if self.invalid_reason.is_none() {
+                let why = format!(
+                    "n = {}, D_o = {:.3} cm, d/D_o = {:.3}, {:.1} kPa: the model gave a non-finite force, stroke or stiffness",
+                    c.turns,
+                    c.d_o_m * 100.0,
+                    c.fixture_ratio,
+                    c.pressure_pa / 1e3
+                );
+                self.invalid_reason = Some((cell, why));
+            }
+            return;
+        }
         self.evaluated += 1;
         if c.feasible() {
             self.feasible += 1;
@@ -122,6 +138,54 @@ impl SweepState {
     }
 }
 
+/// Longest run `bpm design` starts, s (30 minutes per run or shard). A longer sweep is refused up
+/// front with its estimate and the number of shards that would bring it under the limit.
+pub const MAX_RUN_SECONDS: f64 = 1800.0;
+
+/// Cells timed for an estimate.
+const ESTIMATE_CELLS: u64 = 48;
+
+/// A measured estimate of a sweep's cost.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Estimate {
+    /// Candidates the run evaluates (its shard's share).
+    pub candidates: u64,
+    /// Cells timed.
+    pub sampled_cells: u64,
+    /// Estimated wall time on the current thread pool, s.
+    pub seconds: f64,
+}
+
+/// Estimate the wall time of `run(spec, shard, …)` by timing a sample of cells spread evenly over
+/// the grid (one thread), scaled to the shard's cells and the pool's threads. It costs at most
+/// [`ESTIMATE_CELLS`] cell evaluations, and nothing for grids that small.
+pub fn estimate(spec: &DesignSpec, shard: Shard) -> Estimate {
+    let cells = spec.grid.cells();
+    let mine = cells.div_ceil(shard.count.max(1));
+    let candidates = spec.grid.candidates().div_ceil(shard.count.max(1));
+    let sample = ESTIMATE_CELLS.min(cells);
+    if mine <= ESTIMATE_CELLS {
+        return Estimate {
+            candidates,
+            sampled_cells: 0,
+            seconds: 0.0,
+        };
+    }
+    let t0 = std::time::Instant::now();
+    let mut sink = 0u64;
+    for i in 0..sample {
+        let cell = (i as u128 * cells as u128 / sample as u128) as u64;
+        let _ = eval::eval_cell(spec, cell, &mut |c| sink += u64::from(c.feasible()));
+    }
+    std::hint::black_box(sink);
+    let per_cell = t0.elapsed().as_secs_f64() / sample as f64;
+    Estimate {
+        candidates,
+        sampled_cells: sample,
+        seconds: per_cell * mine as f64 / rayon::current_num_threads() as f64,
+    }
+}
+
 /// Number of chunks and cells per chunk for a spec's grid.
 pub fn chunking(spec: &DesignSpec) -> (u64, u64) {
     let per_cell = spec.grid.pressure_pa.len() as u64 * spec.grid.operating_angle.len() as u64;
@@ -145,7 +209,7 @@ pub fn run(spec: &DesignSpec, shard: Shard, progress: &(dyn Fn(u64) + Sync)) -> 
             let mut st = SweepState::new(keep);
             let first = chunk * per_chunk;
             for cell in first..(first + per_chunk).min(cells) {
-                if let Err(e) = eval::eval_cell(spec, cell, &mut |c| st.offer(c)) {
+                if let Err(e) = eval::eval_cell(spec, cell, &mut |c| st.offer(c, cell)) {
                     st.invalid += np;
                     if st.invalid_reason.is_none() {
                         let (n, d_o, r) = spec.grid.cell(cell);
@@ -159,4 +223,39 @@ pub fn run(spec: &DesignSpec, shard: Shard, progress: &(dyn Fn(u64) + Sync)) -> 
             st
         })
         .reduce(|| SweepState::new(keep), SweepState::merge)
+}
+
+/// The best `k` feasible candidates that rank strictly after `after` (the static ranking of
+/// [`rank_order`]), over the whole grid. The speed search uses it to go on down the ranking
+/// without keeping every feasible candidate: memory stays at `k` candidates per chunk.
+pub fn ranked_after(spec: &DesignSpec, after: &Candidate, k: usize) -> Vec<Candidate> {
+    let (chunks, per_chunk) = chunking(spec);
+    let cells = spec.grid.cells();
+    (0..chunks)
+        .into_par_iter()
+        .map(|chunk| {
+            let mut top = TopK::new(k);
+            let first = chunk * per_chunk;
+            for cell in first..(first + per_chunk).min(cells) {
+                // A cell with impossible geometry has no candidates to offer.
+                let _ = eval::eval_cell(spec, cell, &mut |c| {
+                    if c.feasible()
+                        && c.judged_finite()
+                        && rank_order(c, after).is_gt()
+                        && top.admits(c, rank_order)
+                    {
+                        top.offer(c.clone(), rank_order);
+                    }
+                });
+            }
+            top
+        })
+        .reduce(
+            || TopK::new(k),
+            |mut a, b| {
+                a.merge(b, rank_order);
+                a
+            },
+        )
+        .items
 }

@@ -1,0 +1,471 @@
+//! Where results are written, and the rules that keep them safe.
+//!
+//! A designer must never lose a result to a typo in `--out`, and must never find half a result
+//! that looks whole. So every command follows the same four rules:
+//!
+//! 1. **A result folder is written whole or not at all.** The files are rendered in memory, written
+//!    into a temporary sibling folder (`.NAME.bpm-tmp-PID`) and moved into place with a rename. An
+//!    earlier result in the folder is moved aside first and deleted only once the new one is in
+//!    place, so a failure leaves the old result (or nothing); stale files of an earlier run with
+//!    other settings (`muscles/rank-15.toml` after `top = 3`) do not survive.
+//! 2. **A result folder says what wrote it.** It holds a small marker, [`MARKER`], naming the
+//!    command and the result (for `bpm design`, the spec file and shard). A command writes into a
+//!    folder only if the folder is new, empty, or holds its own earlier result (the same command
+//!    for the same spec); another command's or another spec's result is refused
+//!    ([`OutputError::Occupied`], exit 2) unless `--force` is given. A non-empty folder that bpm
+//!    did not write is refused too ([`OutputError::Foreign`]); with `--force` the files are written
+//!    into it one by one (each atomically) and nothing else in it is touched.
+//! 3. **An output is never one of the command's inputs.** Paths are compared canonically (after
+//!    resolving `.`, `..` and links); a result folder that is, or contains, an input is refused
+//!    ([`OutputError::IsInput`]), and so is a single output file that is an input.
+//! 4. **Every I/O error names the path** ([`OutputError::Io`]).
+//!
+//! This module knows files and folders only; what goes into them is rendered elsewhere.
+
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// The marker file every result folder holds.
+pub const MARKER: &str = ".bpm-result.json";
+
+/// What wrote a result folder: the command and which result of it.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Owner {
+    /// The subcommand, e.g. `design`.
+    pub command: String,
+    /// Which result, e.g. `spec /home/me/specs/elbow.toml, shard 2/8`. Two runs with the same
+    /// command and result may replace each other; nothing else may without `--force`.
+    pub result: String,
+}
+
+impl Owner {
+    /// An owner from its two parts.
+    pub fn new(command: &str, result: impl Into<String>) -> Owner {
+        Owner {
+            command: command.into(),
+            result: result.into(),
+        }
+    }
+
+    fn marker_bytes(&self) -> Vec<u8> {
+        #[derive(Serialize)]
+        struct Marker<'a> {
+            written_by: String,
+            command: &'a str,
+            result: &'a str,
+        }
+        let m = Marker {
+            written_by: format!("bpm-design {}", env!("CARGO_PKG_VERSION")),
+            command: &self.command,
+            result: &self.result,
+        };
+        (serde_json::to_string_pretty(&m).expect("marker serialises") + "\n").into_bytes()
+    }
+}
+
+/// Why a result was not written. Nothing was written when one of these is returned.
+#[derive(Debug, Error)]
+pub enum OutputError {
+    /// A file-system operation failed.
+    #[error("{path}: {action}: {source}")]
+    Io {
+        /// The path it failed on.
+        path: PathBuf,
+        /// What was being done (`creating the folder`, `writing`, …).
+        action: &'static str,
+        /// The system's reason.
+        source: std::io::Error,
+    },
+    /// The folder holds another command's or another spec's result.
+    #[error(
+        "{dir}: holds the result of `bpm {by_command}` ({by_result}); this is `bpm {command}` \
+         ({result}). Choose another --out, or give --force to replace that result"
+    )]
+    Occupied {
+        /// The folder.
+        dir: PathBuf,
+        /// The command that wrote it.
+        by_command: String,
+        /// Its result.
+        by_result: String,
+        /// This command.
+        command: String,
+        /// This result.
+        result: String,
+    },
+    /// The folder is not empty and bpm did not write it.
+    #[error(
+        "{dir}: the folder is not empty and holds no bpm result (no {MARKER}); choose a new or \
+         empty folder for --out, e.g. --out bpm-out/run-2, or give --force to write into it"
+    )]
+    Foreign {
+        /// The folder.
+        dir: PathBuf,
+    },
+    /// The output is (or contains) one of the command's inputs.
+    #[error(
+        "{output}: is {relation} the input {input} ({flag}); writing there would replace it. \
+         Choose another output path"
+    )]
+    IsInput {
+        /// The output path as given.
+        output: PathBuf,
+        /// The input path as given.
+        input: PathBuf,
+        /// Where the input came from (`--data`, `a spec`, …).
+        flag: String,
+        /// `the same file as`, `a folder holding`.
+        relation: &'static str,
+    },
+    /// The output path is a file where a folder is needed, or the reverse.
+    #[error("{path}: {message}")]
+    Kind {
+        /// The path.
+        path: PathBuf,
+        /// What is wrong, with an example of right.
+        message: String,
+    },
+}
+
+impl OutputError {
+    /// True when the user's choice of paths is at fault (exit code 2), false for a failure of the
+    /// file system (exit code 1).
+    pub fn is_input(&self) -> bool {
+        !matches!(self, OutputError::Io { .. })
+    }
+}
+
+fn io<'a>(path: &'a Path, action: &'static str) -> impl FnOnce(std::io::Error) -> OutputError + 'a {
+    move |source| OutputError::Io {
+        path: path.to_path_buf(),
+        action,
+        source,
+    }
+}
+
+/// The canonical form of `p`, resolving what exists and appending the rest, so that a path not
+/// yet created still compares correctly with the inputs.
+pub fn canonical(p: &Path) -> PathBuf {
+    let abs = if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        std::env::current_dir().unwrap_or_default().join(p)
+    };
+    let mut rest = Vec::new();
+    let mut cur = abs.as_path();
+    loop {
+        if let Ok(c) = cur.canonicalize() {
+            let mut out = c;
+            for part in rest.iter().rev() {
+                out.push(part);
+            }
+            return out;
+        }
+        match (cur.parent(), cur.file_name()) {
+            (Some(parent), Some(name)) => {
+                rest.push(name.to_os_string());
+                cur = parent;
+            }
+            _ => return abs,
+        }
+    }
+}
+
+/// An input of a command: its path and where it came from (`--data`, `the spec`, …).
+#[derive(Clone, Copy, Debug)]
+pub struct Input<'a> {
+    /// The path as given.
+    pub path: &'a Path,
+    /// The flag or role that named it.
+    pub flag: &'a str,
+}
+
+/// Refuse an output file that is one of the inputs.
+pub fn check_file_not_input(out: &Path, inputs: &[Input]) -> Result<(), OutputError> {
+    let o = canonical(out);
+    for i in inputs {
+        if canonical(i.path) == o {
+            return Err(OutputError::IsInput {
+                output: out.to_path_buf(),
+                input: i.path.to_path_buf(),
+                flag: i.flag.to_string(),
+                relation: "the same file as",
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Refuse a result folder that is, or lies above, one of the inputs (replacing it would delete
+/// the input).
+pub fn check_dir_not_input(dir: &Path, inputs: &[Input]) -> Result<(), OutputError> {
+    let d = canonical(dir);
+    for i in inputs {
+        let c = canonical(i.path);
+        if c.starts_with(&d) {
+            return Err(OutputError::IsInput {
+                output: dir.to_path_buf(),
+                input: i.path.to_path_buf(),
+                flag: i.flag.to_string(),
+                relation: if c == d {
+                    "the same folder as"
+                } else {
+                    "a folder holding"
+                },
+            });
+        }
+    }
+    Ok(())
+}
+
+/// What is at a result folder's path now.
+#[derive(Debug)]
+enum Existing {
+    /// Nothing, or an empty folder.
+    Free,
+    /// A result of bpm, with its owner.
+    Result(Owner),
+    /// A non-empty folder without a marker.
+    Foreign,
+}
+
+fn existing(dir: &Path) -> Result<Existing, OutputError> {
+    match std::fs::symlink_metadata(dir) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Existing::Free),
+        Err(e) => return Err(io(dir, "reading")(e)),
+        Ok(m) if !m.is_dir() => {
+            return Err(OutputError::Kind {
+                path: dir.to_path_buf(),
+                message: "is a file, not a folder; --out names the folder the result goes into, \
+                          e.g. --out bpm-out/run-2"
+                    .into(),
+            });
+        }
+        Ok(_) => {}
+    }
+    let marker = dir.join(MARKER);
+    if let Ok(text) = std::fs::read_to_string(&marker) {
+        if let Ok(owner) = serde_json::from_str::<Owner>(&text) {
+            return Ok(Existing::Result(owner));
+        }
+    }
+    let mut entries = std::fs::read_dir(dir).map_err(io(dir, "reading the folder"))?;
+    Ok(if entries.next().is_none() {
+        Existing::Free
+    } else {
+        Existing::Foreign
+    })
+}
+
+/// Write a command's result folder: `files` are (path relative to `dir`, bytes), written whole
+/// or not at all under the rules of this module.
+pub fn write_result(
+    dir: &Path,
+    owner: &Owner,
+    files: &[(String, Vec<u8>)],
+    inputs: &[Input],
+    force: bool,
+) -> Result<(), OutputError> {
+    check_dir_not_input(dir, inputs)?;
+    match existing(dir)? {
+        Existing::Free => replace(dir, owner, files, false),
+        Existing::Result(by) if by == *owner || force => replace(dir, owner, files, true),
+        Existing::Result(by) => Err(OutputError::Occupied {
+            dir: dir.to_path_buf(),
+            by_command: by.command,
+            by_result: by.result,
+            command: owner.command.clone(),
+            result: owner.result.clone(),
+        }),
+        Existing::Foreign if force => write_each(dir, files),
+        Existing::Foreign => Err(OutputError::Foreign {
+            dir: dir.to_path_buf(),
+        }),
+    }
+}
+
+/// The folder `dir` with `tag` and the process id in a hidden sibling name.
+fn sibling(dir: &Path, tag: &str) -> PathBuf {
+    let name = dir
+        .file_name()
+        .map_or("out".into(), |n| n.to_string_lossy().to_string());
+    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty());
+    parent
+        .unwrap_or(Path::new("."))
+        .join(format!(".{name}.bpm-{tag}-{}", std::process::id()))
+}
+
+/// Write everything into a temporary sibling, then swap it in.
+fn replace(
+    dir: &Path,
+    owner: &Owner,
+    files: &[(String, Vec<u8>)],
+    exists: bool,
+) -> Result<(), OutputError> {
+    let dir = if dir.file_name().is_none() {
+        // `--out .` or `--out ..`: name the folder by its canonical path.
+        canonical(dir)
+    } else {
+        dir.to_path_buf()
+    };
+    let dir = dir.as_path();
+    if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(io(parent, "creating the folder"))?;
+    }
+    let tmp = sibling(dir, "tmp");
+    let _ = std::fs::remove_dir_all(&tmp);
+    let result = (|| {
+        std::fs::create_dir(&tmp).map_err(io(&tmp, "creating the folder"))?;
+        write_each(&tmp, files)?;
+        write_file_atomic(&tmp.join(MARKER), &owner.marker_bytes())?;
+        let old = sibling(dir, "old");
+        if exists {
+            let _ = std::fs::remove_dir_all(&old);
+            std::fs::rename(dir, &old).map_err(io(dir, "moving the earlier result aside"))?;
+        }
+        if let Err(e) = std::fs::rename(&tmp, dir) {
+            if exists {
+                let _ = std::fs::rename(&old, dir);
+            }
+            return Err(io(dir, "moving the new result into place")(e));
+        }
+        if exists {
+            std::fs::remove_dir_all(&old).map_err(io(&old, "removing the earlier result"))?;
+        }
+        Ok(())
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+    result
+}
+
+/// Write each file under `dir` atomically (temporary file, then rename), creating folders.
+fn write_each(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), OutputError> {
+    for (rel, bytes) in files {
+        write_file_atomic(&dir.join(rel), bytes)?;
+    }
+    Ok(())
+}
+
+/// Write one file atomically: a temporary file beside it, synced, then renamed over it.
+pub fn write_file_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let parent = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(parent).map_err(io(parent, "creating the folder"))?;
+    if path.is_dir() {
+        return Err(OutputError::Kind {
+            path: path.to_path_buf(),
+            message: "is a folder; name a file to write, e.g. muscle.toml".into(),
+        });
+    }
+    let tmp = parent.join(format!(
+        ".{}.tmp-{}",
+        path.file_name()
+            .map_or("out".into(), |f| f.to_string_lossy().to_string()),
+        std::process::id()
+    ));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp).map_err(io(&tmp, "creating"))?;
+        f.write_all(bytes).map_err(io(&tmp, "writing"))?;
+        f.sync_all().map_err(io(&tmp, "writing"))?;
+        std::fs::rename(&tmp, path).map_err(io(path, "writing"))
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Write a set of single output files (e.g. a calibrated muscle and its residual charts), none of
+/// which may be an input: all are checked before any is written, and each is written atomically.
+pub fn write_files(files: &[(PathBuf, Vec<u8>)], inputs: &[Input]) -> Result<(), OutputError> {
+    for (p, _) in files {
+        check_file_not_input(p, inputs)?;
+    }
+    for (p, bytes) in files {
+        write_file_atomic(p, bytes)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tmp(tag: &str) -> PathBuf {
+        let p = std::env::temp_dir().join(format!("bpm-output-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&p);
+        std::fs::create_dir_all(&p).unwrap();
+        p
+    }
+
+    fn files(names: &[&str]) -> Vec<(String, Vec<u8>)> {
+        names
+            .iter()
+            .map(|n| (n.to_string(), n.as_bytes().to_vec()))
+            .collect()
+    }
+
+    #[test]
+    fn a_rerun_replaces_its_own_result_whole() {
+        let root = tmp("rerun");
+        let dir = root.join("out");
+        let me = Owner::new("design", "spec a");
+        write_result(&dir, &me, &files(&["a", "sub/b"]), &[], false).unwrap();
+        write_result(&dir, &me, &files(&["a"]), &[], false).unwrap();
+        assert!(dir.join("a").exists());
+        assert!(!dir.join("sub/b").exists(), "stale file survived");
+        let left: Vec<_> = std::fs::read_dir(&root).unwrap().collect();
+        assert_eq!(left.len(), 1, "temporary folders left behind");
+        std::fs::remove_dir_all(root).unwrap();
+    }
+
+    #[test]
+    fn another_result_is_refused_unless_forced() {
+        let root = tmp("other");
+        let dir = root.join("out");
+        write_result(&dir, &Owner::new("design", "spec a"), &files(&["a"]), &[], false).unwrap();
+        let sim = Owner::new("simulate", "x");
+        let e = write_result(&dir, &sim, &files(&["b"]), &[], false).unwrap_err();
+        assert!(matches!(e, OutputError::Occupied { .. }), "{e}");
+        assert!(dir.join("a").exists());
+        write_result(&dir, &sim, &files(&["b"]), &[], true).unwrap();
+        assert!(dir.join("b").exists() && !dir.join("a").exists());
+        std::fs::remove_dir_all(root).unwrap();
+    }
+
+    #[test]
+    fn a_foreign_folder_is_refused_and_forced_writes_touch_nothing_else() {
+        let root = tmp("foreign");
+        std::fs::write(root.join("mine.txt"), "keep").unwrap();
+        let me = Owner::new("chart", "thesis");
+        let e = write_result(&root, &me, &files(&["a"]), &[], false).unwrap_err();
+        assert!(matches!(e, OutputError::Foreign { .. }), "{e}");
+        write_result(&root, &me, &files(&["a"]), &[], true).unwrap();
+        assert_eq!(std::fs::read_to_string(root.join("mine.txt")).unwrap(), "keep");
+        assert!(root.join("a").exists());
+        std::fs::remove_dir_all(root).unwrap();
+    }
+
+    #[test]
+    fn inputs_are_never_outputs() {
+        let root = tmp("inputs");
+        let data = root.join("meas.csv");
+        std::fs::write(&data, "x").unwrap();
+        let input = [Input {
+            path: &data,
+            flag: "--data",
+        }];
+        // The same file by another spelling.
+        let other = root.join(".").join("meas.csv");
+        assert!(check_file_not_input(&other, &input).is_err());
+        assert!(check_dir_not_input(&root, &input).is_err());
+        assert!(check_file_not_input(&root.join("out.toml"), &input).is_ok());
+        std::fs::remove_dir_all(root).unwrap();
+    }
+}
