@@ -207,7 +207,10 @@ fn impossible_requirement_reports_the_nearest_miss() {
         .arg("--out")
         .arg(dir.0.join("o"))
         .assert()
-        .success();
+        .code(3)
+        .stdout(predicate::str::contains(
+            "no feasible design: no candidate reaches 30 cm",
+        ));
     let report = std::fs::read_to_string(dir.0.join("o/report.md")).unwrap();
     assert!(
         report.contains("**No feasible design:** no candidate reaches 30 cm"),
@@ -216,7 +219,8 @@ fn impossible_requirement_reports_the_nearest_miss() {
     assert!(report.contains("the closest reaches"), "{report}");
     let summary = std::fs::read_to_string(dir.0.join("o/summary.json")).unwrap();
     assert!(
-        summary.contains("\"feasible\": 0") && summary.contains("\"nearest_miss\": \"no candidate")
+        summary.contains("\"feasible\": 0")
+            && summary.contains("\"verdict\": \"no feasible design: no candidate")
     );
 }
 
@@ -407,8 +411,9 @@ fn speed_requirement_simulates_the_short_list() {
     assert!(row[20].parse::<f64>().unwrap() > 0.0);
     let report = std::fs::read_to_string(dir.0.join("ok/report.md")).unwrap();
     assert!(report.contains("## Speed on the valve"), "{report}");
-    // The thesis's small valve cannot move a 1000 N muscle at 4 cm/s: nothing passes, and the
-    // report says how fast the fastest gets.
+    // The thesis's small valve cannot move a 1000 N muscle at 4 cm/s: nothing passes although
+    // every statically feasible candidate is simulated, the run exits 3, and the report says
+    // how fast the fastest gets.
     let slow = spec_text("arm-prosthesis.toml")
         .replace("inlet_area = \"0.02 cm2\"", "inlet_area = \"0.00258 cm2\"");
     let spec = dir.0.join("slow.toml");
@@ -419,12 +424,14 @@ fn speed_requirement_simulates_the_short_list() {
         .arg("--out")
         .arg(dir.0.join("slow"))
         .assert()
-        .success();
+        .code(3);
     let report = std::fs::read_to_string(dir.0.join("slow/report.md")).unwrap();
     assert!(
-        report.contains("No short-listed candidate meets the speed requirement"),
+        report.contains("none meets the speed requirement (all 6536 statically feasible candidates were simulated)"),
         "{report}"
     );
+    let summary = std::fs::read_to_string(dir.0.join("slow/summary.json")).unwrap();
+    assert!(summary.contains("\"feasible\": 0") && summary.contains("\"best\": null"));
     assert_eq!(
         std::fs::read_to_string(dir.0.join("slow/candidates.csv"))
             .unwrap()

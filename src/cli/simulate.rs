@@ -3,11 +3,13 @@
 use super::*;
 use clap::ValueEnum;
 
-/// `bpm simulate` arguments, as typed.
+/// `bpm simulate` arguments, as typed. One of --prototype, --muscle or --tank says what is
+/// simulated.
 #[derive(Debug, clap::Args)]
+#[command(group(clap::ArgGroup::new("what").required(true).multiple(true).args(["prototype", "muscle", "tank"])))]
 pub struct SimulateArgs {
     /// A thesis prototype code with the doumit-pet braid, e.g. n2_D1.9_E1.3_B2.0.
-    #[arg(long, value_name = "CODE", conflicts_with = "muscle", required_unless_present_any = ["muscle", "tank"])]
+    #[arg(long, value_name = "CODE", conflicts_with = "muscle")]
     pub prototype: Option<String>,
     /// A muscle TOML (as `bpm design` exports for a candidate).
     #[arg(long, value_name = "FILE")]
