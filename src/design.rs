@@ -155,6 +155,11 @@ pub fn render(
         Verdict::Best(_) => None,
         v => Some(v.line()),
     };
+    // The charts show the same ranking as candidates.csv (after any speed filter).
+    let mut shown = st.clone();
+    shown.top.items = ranked.clone();
+    let (charts, skipped) =
+        crate::chart::render_spec_reporting(spec, &shown, crate::chart::OutputFormat::Both)?;
     let mut files = vec![
         ("candidates.csv".to_string(), design_csv::render(ranked)),
         (
@@ -163,7 +168,7 @@ pub fn render(
         ),
         (
             "report.md".to_string(),
-            design_md::render(spec, st, &speed, nearest.as_deref(), partial),
+            design_md::render(spec, st, &speed, nearest.as_deref(), partial, &skipped),
         ),
         (
             "summary.json".to_string(),
@@ -196,14 +201,7 @@ pub fn render(
         .into_iter()
         .map(|(p, t)| (p, t.into_bytes()))
         .collect();
-    // The charts show the same ranking as candidates.csv (after any speed filter).
-    let mut shown = st.clone();
-    shown.top.items = ranked.clone();
-    files.extend(crate::chart::render_spec(
-        spec,
-        &shown,
-        crate::chart::OutputFormat::Both,
-    )?);
+    files.extend(charts);
     Ok(Rendered { files, verdict })
 }
 

@@ -400,17 +400,39 @@ pub fn charts_for_spec(spec: &DesignSpec, state: &SweepState) -> Result<Vec<Char
         .collect()
 }
 
-/// Render every chart of a spec: `charts/<kind>.svg` / `.png`, in memory.
+/// Render every chart of a spec: `charts/<kind>.svg` / `.png`, in memory. Charts that cannot be
+/// drawn for this spec are left out (see [`render_spec_reporting`]).
 pub fn render_spec(
     spec: &DesignSpec,
     state: &SweepState,
     format: OutputFormat,
 ) -> Result<Files, ChartError> {
+    Ok(render_spec_reporting(spec, state, format)?.0)
+}
+
+/// Render every chart of a spec, and name the ones left out with the reason. A chart that has
+/// nothing to draw for the spec (a sweep range where no muscle is valid, a model that cannot be
+/// evaluated there) does not make the design fail: the report says which chart is missing and
+/// why. Only a failure of the drawing itself (font, backend) is an error.
+pub fn render_spec_reporting(
+    spec: &DesignSpec,
+    state: &SweepState,
+    format: OutputFormat,
+) -> Result<(Files, Vec<String>), ChartError> {
     let mut files = Vec::new();
-    for c in charts_for_spec(spec, state)? {
-        files.extend(c.render(CHART_DIR, format)?);
+    let mut skipped = Vec::new();
+    for kind in ChartKind::for_spec(spec, state) {
+        match Chart::for_spec(kind, spec, state).and_then(|c| c.render(CHART_DIR, format)) {
+            Ok(f) => files.extend(f),
+            Err(
+                e @ (ChartError::NoData(..)
+                | ChartError::NotApplicable { .. }
+                | ChartError::Model(_)),
+            ) => skipped.push(e.to_string()),
+            Err(e) => return Err(e),
+        }
     }
-    Ok(files)
+    Ok((files, skipped))
 }
 
 /// Render one chart kind of a spec (an error when the kind does not apply to the spec's mode, or

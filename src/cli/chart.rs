@@ -49,7 +49,8 @@ pub(super) fn chart(args: ChartArgs, ctx: Ctx) -> Result<(), CliError> {
             Vec::new(),
         )
     } else {
-        let kind = ChartKind::parse(&args.kind).map_err(|e| input(anyhow::anyhow!("{e}, thesis")))?;
+        let kind =
+            ChartKind::parse(&args.kind).map_err(|e| input(anyhow::anyhow!("{e}, thesis")))?;
         let Some(path) = &args.spec else {
             return Err(input(anyhow::anyhow!(
                 "the {} chart needs --spec FILE (a requirement spec, e.g. specs/thesis-concentric.toml)",
@@ -59,7 +60,9 @@ pub(super) fn chart(args: ChartArgs, ctx: Ctx) -> Result<(), CliError> {
         let spec = crate::spec::load(path).map_err(input)?;
         let st = crate::sweep::run(&spec, Shard::ALL, &|_| {});
         let files = chart::render_one(kind, &spec, &st, format).map_err(|e| match e {
-            chart::ChartError::NotApplicable { .. } => input(e),
+            chart::ChartError::NotApplicable { .. }
+            | chart::ChartError::NoData(..)
+            | chart::ChartError::Model(_) => input(e),
             other => internal(other),
         })?;
         let name = [slug(&spec.name), "design".into()]

@@ -263,10 +263,10 @@ pub fn speed_verdict(speed: &SpeedOutcome) -> Option<String> {
         return None;
     }
     let v = |m: &crate::sweep::speed::SpeedMiss| m.candidate.sim_velocity_m_s.unwrap_or(0.0);
-    let fastest = speed
-        .misses
-        .iter()
-        .max_by(|a, b| v(a).total_cmp(&v(b)).then(b.candidate.index.cmp(&a.candidate.index)))?;
+    let fastest = speed.misses.iter().max_by(|a, b| {
+        v(a).total_cmp(&v(b))
+            .then(b.candidate.index.cmp(&a.candidate.index))
+    })?;
     let of = if speed.stopped_at_limit {
         format!(
             "the first {} of {} statically feasible candidates were simulated (the search stops at {})",
@@ -298,6 +298,7 @@ pub fn render(
     speed: &SpeedOutcome,
     nearest: Option<&str>,
     partial: Option<crate::sweep::Shard>,
+    skipped_charts: &[String],
 ) -> String {
     let ranked = &speed.ranked;
     let mut out = String::new();
@@ -363,6 +364,9 @@ pub fn render(
     );
     if let Some((_, why)) = &st.invalid_reason {
         let _ = writeln!(out, "Impossible geometry, for example: {why}.\n");
+    }
+    for why in skipped_charts {
+        let _ = writeln!(out, "Chart not drawn: {why}.\n");
     }
     if let Some(s) = nearest {
         let _ = writeln!(out, "**No feasible design:** {s}.\n");
