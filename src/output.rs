@@ -246,10 +246,10 @@ fn existing(dir: &Path) -> Result<Existing, OutputError> {
         Ok(_) => {}
     }
     let marker = dir.join(MARKER);
-    if let Ok(text) = std::fs::read_to_string(&marker) {
-        if let Ok(owner) = serde_json::from_str::<Owner>(&text) {
-            return Ok(Existing::Result(owner));
-        }
+    if let Ok(text) = std::fs::read_to_string(&marker)
+        && let Ok(owner) = serde_json::from_str::<Owner>(&text)
+    {
+        return Ok(Existing::Result(owner));
     }
     let mut entries = std::fs::read_dir(dir).map_err(io(dir, "reading the folder"))?;
     Ok(if entries.next().is_none() {
@@ -429,7 +429,14 @@ mod tests {
     fn another_result_is_refused_unless_forced() {
         let root = tmp("other");
         let dir = root.join("out");
-        write_result(&dir, &Owner::new("design", "spec a"), &files(&["a"]), &[], false).unwrap();
+        write_result(
+            &dir,
+            &Owner::new("design", "spec a"),
+            &files(&["a"]),
+            &[],
+            false,
+        )
+        .unwrap();
         let sim = Owner::new("simulate", "x");
         let e = write_result(&dir, &sim, &files(&["b"]), &[], false).unwrap_err();
         assert!(matches!(e, OutputError::Occupied { .. }), "{e}");
@@ -447,7 +454,10 @@ mod tests {
         let e = write_result(&root, &me, &files(&["a"]), &[], false).unwrap_err();
         assert!(matches!(e, OutputError::Foreign { .. }), "{e}");
         write_result(&root, &me, &files(&["a"]), &[], true).unwrap();
-        assert_eq!(std::fs::read_to_string(root.join("mine.txt")).unwrap(), "keep");
+        assert_eq!(
+            std::fs::read_to_string(root.join("mine.txt")).unwrap(),
+            "keep"
+        );
         assert!(root.join("a").exists());
         std::fs::remove_dir_all(root).unwrap();
     }

@@ -30,9 +30,23 @@
 //! - order 2 exactly, through the matrix logarithm of the companion form: Φ = [[a₁, a₂], [1, 0]],
 //!   Γ = (1, 0)ᵀ, C = (b₁, b₂); A = ln(Φ) / dt (closed form for a 2 × 2 matrix from its eigenvalues),
 //!   B = (Φ − I)⁻¹ A Γ, G(s) = C (sI − A)⁻¹ B;
-//! - higher orders, or an order-2 model with no real logarithm (a negative real pole, a pole at
-//!   z = 1): the bilinear (Tustin) map z = (1 + s dt/2) / (1 − s dt/2), an approximation.
-//!   [`TransferFunction::method`] says which was used.
+//! - higher orders, or a model with no real logarithm (order 1 with a₁ ≤ 0, order 2 with a real
+//!   pole at z ≤ 0, a pole at z = 1): the bilinear (Tustin) map z = (1 + s dt/2) / (1 − s dt/2),
+//!   an approximation. [`TransferFunction::method`] says which was used and
+//!   [`Identification::discretisation_reason`] why the exact inverse was impossible. A pole at
+//!   z ≤ 0 is typically what a least-squares fit produces when the data does not determine the
+//!   second pole (an input that steps once and then stays constant): it alternates sign every
+//!   sample, which no sampled continuous system does, and Tustin maps it to a huge real pole.
+//!
+//! ## What makes a model untrustworthy, said loudly
+//! [`Identification::warnings`] (printed as `warning: …` on stderr by `bpm identify`, and in its
+//! JSON) names: an unstable model (a discrete pole with |z| ≥ 1 or a continuous one with
+//! Re s ≥ 0; [`Identification::stable`]), a badly conditioned least-squares problem (condition
+//! number of the normalised ΦᵀΦ above [`CONDITION_WARNING`]; at [`SINGULAR_CONDITION`] the fit is
+//! refused), a fallback to Tustin at order ≤ 2, a held-out fit below [`POOR_FIT_PCT`], a
+//! diverging simulation, and a held-out tail whose output does not move (its fit % would be a
+//! ratio of rounding errors). The poles are the eigenvalues of the companion matrices of the
+//! discrete characteristic polynomial and of the continuous denominator (on faer).
 
 use super::linalg;
 use crate::data::DataError;
@@ -41,6 +55,25 @@ use thiserror::Error;
 
 /// Largest ARX order accepted.
 pub const MAX_ORDER: usize = 10;
+
+/// Condition number of the column-normalised ΦᵀΦ at or above which the regressors count as
+/// linearly dependent and the identification is refused ([`IdentifyError::NotRich`]),
+/// dimensionless.
+pub const SINGULAR_CONDITION: f64 = 1e12;
+
+/// Condition number of the column-normalised ΦᵀΦ above which an identification is reported as
+/// badly conditioned (a warning), dimensionless. The matrix has a unit diagonal, so this
+/// measures how nearly the regressors y(k−i), u(k−i), 1 repeat one another, not their units; at
+/// 10⁸ a coefficient's standard error can be inflated up to some 10⁴-fold over independent
+/// regressors (the same limit as `calibrate`'s [`CONDITION_LIMIT`](super::CONDITION_LIMIT)).
+/// Typical causes: a sample time far below the dynamics (use `--decimate`) or an input that is
+/// constant most of the time (inflate and exhaust repeatedly).
+pub const CONDITION_WARNING: f64 = 1e8;
+
+/// Fit of the simulated output on the held-out tail, 100 (1 − ‖y − ŷ‖ / ‖y − ȳ‖), below which
+/// the identification is reported as poor (a warning), %. Below 50 % the model's error is more
+/// than half the output's own variation.
+pub const POOR_FIT_PCT: f64 = 50.0;
 
 /// Why a series could not be identified.
 #[derive(Debug, Error)]
@@ -320,6 +353,17 @@ pub fn fit_arx(
     order: usize,
     dt_s: f64,
 ) -> Result<Arx, IdentifyError> {
+    fit_arx_conditioned(source, y, u, order, dt_s).map(|(arx, _)| arx)
+}
+
+/// [`fit_arx`] and the condition number of the column-normalised ΦᵀΦ, dimensionless.
+fn fit_arx_conditioned(
+    source: &str,
+    y: &[f64],
+    u: &[f64],
+    order: usize,
+    dt_s: f64,
+) -> Result<(Arx, f64), IdentifyError> {
     check_order(order)?;
     let file = source.to_string();
     if !(dt_s.is_finite() && dt_s > 0.0) {
@@ -383,7 +427,7 @@ pub fn fit_arx(
         .collect();
     let gram = linalg::gram(&scaled, p);
     let condition = linalg::condition_number(&gram);
-    if condition.is_nan() || condition >= 1e12 {
+    if condition.is_nan() || condition >= SINGULAR_CONDITION {
         return Err(IdentifyError::NotRich {
             file,
             order,
@@ -411,7 +455,7 @@ pub fn fit_arx(
     let se: Vec<f64> = (0..p)
         .map(|j| (s2 * inv[j][j]).max(0.0).sqrt() / norms[j])
         .collect();
-    Ok(Arx {
+    let arx = Arx {
         order,
         a: theta[..order].to_vec(),
         b: theta[order..2 * order].to_vec(),
@@ -422,7 +466,8 @@ pub fn fit_arx(
         dt_s,
         residual_rms: (rss / m as f64).sqrt(),
         equations: m,
-    })
+    };
+    Ok((arx, condition))
 }
 
 impl Arx {
@@ -479,9 +524,11 @@ pub struct Fit {
     pub samples: usize,
     /// RMS(y − ŷ), output unit; `None` if the simulation diverged.
     pub rms: Option<f64>,
-    /// RMS / (max y − min y), %; `None` if y does not vary or the simulation diverged.
+    /// RMS / (max y − min y), %; `None` if y does not vary (to rounding) or the simulation
+    /// diverged.
     pub nrms_pct: Option<f64>,
-    /// 100 (1 − ‖y − ŷ‖ / ‖y − ȳ‖), %; `None` if y is constant or the simulation diverged.
+    /// 100 (1 − ‖y − ŷ‖ / ‖y − ȳ‖), %; `None` if y is constant (to rounding) or the
+    /// simulation diverged.
     pub fit_pct: Option<f64>,
 }
 
@@ -506,23 +553,27 @@ pub fn validate(arx: &Arx, y: &[f64], u: &[f64], start: usize) -> Fit {
     let lo = ym.iter().cloned().fold(f64::INFINITY, f64::min);
     let hi = ym.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
     let ok = |v: f64| v.is_finite().then_some(v);
+    // A stretch whose output does not move (to rounding) has no variation to explain: ‖y − ȳ‖
+    // is then rounding noise and the fit % a meaningless huge number.
+    let varies = hi - lo > 1e-12 * hi.abs().max(lo.abs());
     Fit {
         samples,
         rms: ok(rms),
-        nrms_pct: (hi > lo).then(|| 100.0 * rms / (hi - lo)).and_then(ok),
-        fit_pct: (dev > 0.0)
+        nrms_pct: varies.then(|| 100.0 * rms / (hi - lo)).and_then(ok),
+        fit_pct: (varies && dev > 0.0)
             .then(|| 100.0 * (1.0 - (err / dev).sqrt()))
             .and_then(ok),
     }
 }
 
-/// How a discrete model was turned into a continuous one.
+/// How a discrete model was turned into a continuous one (JSON: `"zoh"`, `"tustin"`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
 pub enum Conversion {
     /// Exact inverse of the zero-order-hold discretisation (orders 1 and 2).
+    #[serde(rename = "zoh")]
     ZeroOrderHold,
     /// Bilinear (Tustin) approximation.
+    #[serde(rename = "tustin")]
     Tustin,
 }
 
@@ -609,8 +660,14 @@ fn sig(v: f64) -> String {
 
 /// The continuous-time transfer function of `arx` (see the module documentation for the method).
 pub fn continuous_tf(arx: &Arx) -> TransferFunction {
+    continuous_tf_explained(arx).0
+}
+
+/// [`continuous_tf`] and, when it is the Tustin approximation, why: the order, or the discrete
+/// pole that has no zero-order-hold preimage.
+pub fn continuous_tf_explained(arx: &Arx) -> (TransferFunction, Option<String>) {
     let dt = arx.dt_s;
-    match arx.order {
+    let reason = match arx.order {
         1 => {
             let (a, b) = (arx.a[0], arx.b[0]);
             if a > 0.0 {
@@ -620,26 +677,36 @@ pub fn continuous_tf(arx: &Arx) -> TransferFunction {
                 } else {
                     b * alpha / (1.0 - a)
                 };
-                return TransferFunction {
-                    numerator: vec![beta],
-                    denominator: vec![1.0, alpha],
-                    method: Conversion::ZeroOrderHold,
-                };
+                return (
+                    TransferFunction {
+                        numerator: vec![beta],
+                        denominator: vec![1.0, alpha],
+                        method: Conversion::ZeroOrderHold,
+                    },
+                    None,
+                );
             }
+            format!(
+                "the discrete pole z = {} is not positive, and e^(−α dt) is positive for every \
+                 real α: no continuous first-order model discretises to it",
+                sig(a)
+            )
         }
-        2 => {
-            if let Some(tf) = zoh_order2(arx) {
-                return tf;
-            }
+        2 => match zoh_order2(arx) {
+            Ok(tf) => return (tf, None),
+            Err(why) => why,
+        },
+        k => {
+            format!("the exact zero-order-hold inverse is implemented for orders 1 and 2, not {k}")
         }
-        _ => {}
-    }
-    tustin(arx)
+    };
+    (tustin(arx), Some(reason))
 }
 
 type M2 = [[f64; 2]; 2];
 
-fn zoh_order2(arx: &Arx) -> Option<TransferFunction> {
+/// The exact ZOH inverse of an order-2 model, or why there is none.
+fn zoh_order2(arx: &Arx) -> Result<TransferFunction, String> {
     let dt = arx.dt_s;
     let phi: M2 = [[arx.a[0], arx.a[1]], [1.0, 0.0]];
     let tr = phi[0][0] + phi[1][1];
@@ -665,7 +732,14 @@ fn zoh_order2(arx: &Arx) -> Option<TransferFunction> {
         let r = disc.sqrt();
         let (l1, l2) = (tr / 2.0 + r, tr / 2.0 - r);
         if l2 <= 0.0 {
-            return None; // a pole on the negative real axis has no real logarithm
+            // A pole on the negative real axis (or at 0) has no real logarithm.
+            return Err(format!(
+                "the discrete pole z = {} lies on the negative real axis (or at 0): it has no \
+                 real logarithm (a sampled continuous pole gives z = e^(s dt), never ≤ 0; this \
+                 one alternates sign every sample), so no continuous second-order model \
+                 discretises to it",
+                sig(l2)
+            ));
         }
         let h = l1 - l2;
         let dd = if h == 0.0 {
@@ -683,7 +757,9 @@ fn zoh_order2(arx: &Arx) -> Option<TransferFunction> {
     let pm: M2 = [[phi[0][0] - 1.0, phi[0][1]], [phi[1][0], phi[1][1] - 1.0]];
     let dpm = pm[0][0] * pm[1][1] - pm[0][1] * pm[1][0];
     if dpm.abs() < 1e-14 {
-        return None; // a pole at z = 1 (an integrator)
+        return Err(
+            "a discrete pole at z = 1 (an integrator): B = (Φ − I)⁻¹ A Γ is undefined".into(),
+        );
     }
     let ag = [a[0][0], a[1][0]];
     let b = [
@@ -702,11 +778,16 @@ fn zoh_order2(arx: &Arx) -> Option<TransferFunction> {
         denominator: vec![1.0, -tra, deta],
         method: Conversion::ZeroOrderHold,
     };
-    out.numerator
+    if out
+        .numerator
         .iter()
         .chain(&out.denominator)
         .all(|v| v.is_finite())
-        .then_some(out)
+    {
+        Ok(out)
+    } else {
+        Err("the matrix logarithm of the companion form is not finite".into())
+    }
 }
 
 /// Polynomials in ascending powers.
@@ -763,6 +844,53 @@ fn tustin(arx: &Arx) -> TransferFunction {
     }
 }
 
+/// A pole, a root of a denominator: z in the discrete model (dimensionless), s in the
+/// continuous one (1/s).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Pole {
+    /// Real part.
+    pub re: f64,
+    /// Imaginary part.
+    pub im: f64,
+}
+
+impl Pole {
+    /// |pole|.
+    pub fn abs(&self) -> f64 {
+        self.re.hypot(self.im)
+    }
+}
+
+impl std::fmt::Display for Pole {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.im.abs() <= 1e-12 * self.re.abs().max(1e-300) {
+            f.write_str(&sig(self.re))
+        } else {
+            let sign = if self.im < 0.0 { "−" } else { "+" };
+            write!(f, "{} {sign} {}i", sig(self.re), sig(self.im.abs()))
+        }
+    }
+}
+
+/// Roots of a polynomial in descending powers (leading zeros dropped), largest modulus first;
+/// `None` if they cannot be computed.
+fn poly_roots(desc: &[f64]) -> Option<Vec<Pole>> {
+    let start = desc.iter().position(|c| *c != 0.0)?;
+    let lead = desc[start];
+    let c: Vec<f64> = desc[start + 1..].iter().map(|v| v / lead).collect();
+    let mut out: Vec<Pole> = super::linalg::monic_roots(&c)?
+        .into_iter()
+        .map(|(re, im)| Pole { re, im })
+        .collect();
+    out.sort_by(|a, b| b.abs().total_cmp(&a.abs()).then(b.im.total_cmp(&a.im)));
+    Some(out)
+}
+
+fn poles_text(p: &[Pole]) -> String {
+    let v: Vec<String> = p.iter().map(Pole::to_string).collect();
+    v.join(", ")
+}
+
 /// The result of [`identify`].
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Identification {
@@ -782,6 +910,133 @@ pub struct Identification {
     pub train: Fit,
     /// Simulated fit on the held-out tail, if one was asked for.
     pub validation: Option<Fit>,
+    /// Why the transfer function is the Tustin approximation (`None`: the exact ZOH inverse).
+    pub discretisation_reason: Option<String>,
+    /// Poles of the discrete model, roots of z^K − a₁ z^(K−1) − … − a_K (largest |z| first).
+    pub discrete_poles: Vec<Pole>,
+    /// Poles of the continuous transfer function, roots of its denominator, 1/s.
+    pub continuous_poles: Vec<Pole>,
+    /// Every discrete pole inside the unit circle (|z| < 1) and every continuous pole in the
+    /// left half-plane (Re s < 0).
+    pub stable: bool,
+    /// Condition number of the column-normalised ΦᵀΦ of the fit, dimensionless (warned about
+    /// above [`CONDITION_WARNING`]).
+    pub condition_number: f64,
+    /// What makes this model untrustworthy: instability, bad conditioning, a fallback to
+    /// Tustin at order ≤ 2, a poor or meaningless held-out fit. Empty for a model to use.
+    pub warnings: Vec<String>,
+}
+
+/// The JSON of `bpm identify --format json` (see [`Identification::to_json`]).
+#[derive(serde::Serialize)]
+struct IdentificationJson<'a> {
+    source: &'a str,
+    input: &'a str,
+    output: &'a str,
+    order: usize,
+    dt_s: f64,
+    equation: String,
+    coefficients: Coefficients<'a>,
+    transfer_function: TfJson<'a>,
+    discretisation: Conversion,
+    discretisation_reason: Option<&'a str>,
+    discrete_poles: &'a [Pole],
+    continuous_poles: &'a [Pole],
+    stable: bool,
+    condition_number: f64,
+    condition_warning: f64,
+    residual_rms: f64,
+    equations: usize,
+    train_samples: usize,
+    train: &'a Fit,
+    validation: Option<&'a Fit>,
+    poor_fit_pct: f64,
+    warnings: &'a [String],
+}
+
+#[derive(serde::Serialize)]
+struct Coefficients<'a> {
+    a: &'a [f64],
+    b: &'a [f64],
+    c: f64,
+    a_std: &'a [f64],
+    b_std: &'a [f64],
+    c_std: f64,
+}
+
+#[derive(serde::Serialize)]
+struct TfJson<'a> {
+    text: String,
+    numerator: &'a [f64],
+    denominator: &'a [f64],
+    static_gain: Option<f64>,
+}
+
+/// The warnings of an identification (see [`Identification::warnings`]).
+fn warnings_of(id: &Identification, poles_ok: bool) -> Vec<String> {
+    let mut w = Vec::new();
+    if !poles_ok {
+        w.push(
+            "the poles of the model could not be computed: its stability is unknown".to_string(),
+        );
+    } else if !id.stable {
+        let outside: Vec<String> = id
+            .discrete_poles
+            .iter()
+            .filter(|p| p.abs() >= 1.0)
+            .map(|p| format!("z = {p} (|z| = {})", sig(p.abs())))
+            .collect();
+        let right: Vec<String> = id
+            .continuous_poles
+            .iter()
+            .filter(|p| p.re >= 0.0)
+            .map(|p| format!("s = {p} /s"))
+            .collect();
+        let mut where_ = outside;
+        where_.extend(right);
+        w.push(format!(
+            "the identified model is UNSTABLE: {} (|z| ≥ 1, Re s ≥ 0); its simulation grows \
+             without bound and its transfer function describes no muscle. Use a richer input \
+             (repeated inflate/exhaust phases), another --decimate or a lower --order",
+            where_.join(", ")
+        ));
+    }
+    if id.condition_number > CONDITION_WARNING {
+        w.push(format!(
+            "the least-squares problem is badly conditioned: condition number of the normalised \
+             ΦᵀΦ {:.3e} > {CONDITION_WARNING:.0e}; the coefficients are poorly determined (see \
+             their standard errors). Sample more slowly (--decimate) or excite the system more",
+            id.condition_number
+        ));
+    }
+    if let Some(why) = &id.discretisation_reason
+        && id.arx.order <= 2
+    {
+        w.push(format!(
+            "the exact zero-order-hold inverse is impossible, so the continuous model is the \
+             bilinear (Tustin) approximation: {why}"
+        ));
+    }
+    if let Some(v) = &id.validation {
+        if v.rms.is_none() {
+            w.push("the simulation diverged on the held-out tail".to_string());
+        } else {
+            match v.fit_pct {
+                None => w.push(format!(
+                    "the output does not vary over the held-out tail ({} samples): its fit is \
+                     undefined and validates nothing; record a series that keeps moving (e.g. \
+                     repeated inflate/exhaust phases) or hold out less (--validate)",
+                    v.samples
+                )),
+                Some(f) if f < POOR_FIT_PCT => w.push(format!(
+                    "the held-out fit is poor: {f:.1} % < {POOR_FIT_PCT:.0} %: the model does \
+                     not predict data it was not fitted to"
+                )),
+                Some(_) => {}
+            }
+        }
+    }
+    w
 }
 
 /// Fit an order-`order` ARX model to `series` on its first (1 − `validate_fraction`) and simulate
@@ -808,7 +1063,7 @@ pub fn identify(
         )));
     }
     let (y, u) = (&series.y[..n], &series.u[..n]);
-    let arx = fit_arx(
+    let (arx, condition_number) = fit_arx_conditioned(
         &series.source,
         &y[..train_n],
         &u[..train_n],
@@ -837,16 +1092,35 @@ pub fn identify(
     })?;
     let train = validate(&arx, &y[..train_n], &u[..train_n], order);
     let validation = (tail > 0).then(|| validate(&arx, y, u, train_n));
-    Ok(Identification {
+    let (tf, discretisation_reason) = continuous_tf_explained(&arx);
+    let mut characteristic = vec![1.0];
+    characteristic.extend(arx.a.iter().map(|a| -a));
+    let discrete = poly_roots(&characteristic);
+    let continuous = poly_roots(&tf.denominator);
+    let poles_ok = discrete.is_some() && continuous.is_some();
+    let discrete_poles = discrete.unwrap_or_default();
+    let continuous_poles = continuous.unwrap_or_default();
+    let stable = poles_ok
+        && discrete_poles.iter().all(|p| p.abs() < 1.0)
+        && continuous_poles.iter().all(|p| p.re < 0.0);
+    let mut id = Identification {
         source: series.source.clone(),
         input: series.input.clone(),
         output: series.output.clone(),
-        tf: continuous_tf(&arx),
+        tf,
         arx,
         train_samples: train_n,
         train,
         validation,
-    })
+        discretisation_reason,
+        discrete_poles,
+        continuous_poles,
+        stable,
+        condition_number,
+        warnings: Vec::new(),
+    };
+    id.warnings = warnings_of(&id, poles_ok);
+    Ok(id)
 }
 
 fn fit_text(f: &Fit) -> String {
@@ -917,9 +1191,24 @@ impl Identification {
             },
             self.tf
         );
+        if let Some(why) = &self.discretisation_reason {
+            let _ = writeln!(s, "  (Tustin because {why})");
+        }
         if let Some(g) = self.tf.dc_gain() {
             let _ = writeln!(s, "static gain {}", sig(g));
         }
+        let _ = writeln!(
+            s,
+            "discrete poles z: {}; continuous poles s: {} /s; {}",
+            poles_text(&self.discrete_poles),
+            poles_text(&self.continuous_poles),
+            if self.stable { "stable" } else { "UNSTABLE" }
+        );
+        let _ = writeln!(
+            s,
+            "condition number of the normalised ΦᵀΦ: {:.3e} (warning above {CONDITION_WARNING:.0e})",
+            self.condition_number
+        );
         let _ = writeln!(
             s,
             "\none-step residual RMS {} on {} equations",
@@ -930,7 +1219,60 @@ impl Identification {
         if let Some(v) = &self.validation {
             let _ = writeln!(s, "simulated, held-out tail: {}", fit_text(v));
         }
+        if !self.warnings.is_empty() {
+            let _ = writeln!(s, "\nwarnings:");
+            for w in &self.warnings {
+                let _ = writeln!(s, "  - {w}");
+            }
+        }
         s
+    }
+
+    /// The JSON report of `bpm identify --format json`: `coefficients` (a, b, c and their
+    /// standard errors, in the columns' units), `transfer_function` (text, numerator and
+    /// denominator in descending powers of s, static gain), `discretisation` (`"zoh"` or
+    /// `"tustin"`) with `discretisation_reason`, `discrete_poles` and `continuous_poles`
+    /// (`re`, `im`), `stable`, `condition_number` with its warning limit `condition_warning`,
+    /// the simulated fits `train` and `validation`, and `warnings`.
+    pub fn to_json(&self) -> Result<String, serde_json::Error> {
+        let a = &self.arx;
+        let view = IdentificationJson {
+            source: &self.source,
+            input: &self.input,
+            output: &self.output,
+            order: a.order,
+            dt_s: a.dt_s,
+            equation: a.equation(),
+            coefficients: Coefficients {
+                a: &a.a,
+                b: &a.b,
+                c: a.offset,
+                a_std: &a.a_std,
+                b_std: &a.b_std,
+                c_std: a.offset_std,
+            },
+            transfer_function: TfJson {
+                text: self.tf.to_string(),
+                numerator: &self.tf.numerator,
+                denominator: &self.tf.denominator,
+                static_gain: self.tf.dc_gain().filter(|g| g.is_finite()),
+            },
+            discretisation: self.tf.method,
+            discretisation_reason: self.discretisation_reason.as_deref(),
+            discrete_poles: &self.discrete_poles,
+            continuous_poles: &self.continuous_poles,
+            stable: self.stable,
+            condition_number: self.condition_number,
+            condition_warning: CONDITION_WARNING,
+            residual_rms: a.residual_rms,
+            equations: a.equations,
+            train_samples: self.train_samples,
+            train: &self.train,
+            validation: self.validation.as_ref(),
+            poor_fit_pct: POOR_FIT_PCT,
+            warnings: &self.warnings,
+        };
+        serde_json::to_string_pretty(&view).map(|s| s + "\n")
     }
 }
 
@@ -1000,6 +1342,79 @@ mod tests {
         let g = (0.1286 - 0.1225) / (1.0 - 1.8716 + 0.8775);
         assert!((zoh.dc_gain().unwrap() - g).abs() < 1e-9);
         assert!((tus.dc_gain().unwrap() - g).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_fallback_to_tustin_says_why() {
+        // The README example's model before issue 9: poles 1.0286 and −0.99785.
+        let arx = Arx {
+            a: vec![0.030769, 1.0264],
+            b: vec![-0.023953, 0.017106],
+            ..thesis_8_16(0.1)
+        };
+        let (tf, why) = continuous_tf_explained(&arx);
+        assert_eq!(tf.method, Conversion::Tustin);
+        let why = why.unwrap();
+        assert!(
+            why.contains("z = -0.99785") && why.contains("negative real axis"),
+            "{why}"
+        );
+        assert!(continuous_tf_explained(&thesis_8_16(0.2)).1.is_none());
+        let first = Arx {
+            order: 1,
+            a: vec![-0.5],
+            b: vec![1.0],
+            ..thesis_8_16(0.1)
+        };
+        let (tf, why) = continuous_tf_explained(&first);
+        assert_eq!(tf.method, Conversion::Tustin);
+        assert!(why.unwrap().contains("z = -0.5"));
+        let third = Arx {
+            order: 3,
+            a: vec![0.5, 0.1, 0.05],
+            b: vec![1.0, 0.0, 0.0],
+            ..thesis_8_16(0.1)
+        };
+        assert!(
+            continuous_tf_explained(&third)
+                .1
+                .unwrap()
+                .contains("orders 1 and 2")
+        );
+    }
+
+    #[test]
+    fn poles_come_largest_first() {
+        // z² − 0.5 z − 0.5 = (z − 1)(z + 0.5).
+        let p = poly_roots(&[1.0, -0.5, -0.5]).unwrap();
+        assert!(
+            (p[0].re - 1.0).abs() < 1e-12 && (p[1].re + 0.5).abs() < 1e-12,
+            "{p:?}"
+        );
+        let p = poly_roots(&[0.0, 2.0, 2.0, 1.0]).unwrap();
+        assert!(
+            p.iter().all(|p| (p.abs() - 0.5f64.sqrt()).abs() < 1e-12),
+            "{p:?}"
+        );
+        assert_eq!(p[0].to_string(), "-0.5 + 0.5i");
+    }
+
+    #[test]
+    fn a_tail_that_does_not_move_has_no_fit() {
+        let arx = Arx {
+            order: 1,
+            a: vec![0.5],
+            b: vec![0.1],
+            ..thesis_8_16(0.1)
+        };
+        // A constant output of 9.64881 (its mean is not exactly 9.64881 in floating point).
+        let y = vec![9.64881; 40];
+        let u = vec![207.0; 40];
+        let f = validate(&arx, &y, &u, 10);
+        assert!(
+            f.rms.is_some() && f.fit_pct.is_none() && f.nrms_pct.is_none(),
+            "{f:?}"
+        );
     }
 
     #[test]

@@ -5,7 +5,9 @@
 //!   keeps the condition number of J rather than its square;
 //! - the inverse of a symmetric positive definite matrix by Cholesky (LLᵀ), for the covariance
 //!   s² (JᵀJ)⁻¹ and the ARX (ΦᵀΦ)⁻¹ of thesis (8-6);
-//! - the eigenvalues of a symmetric matrix, for its condition number.
+//! - the eigenvalues of a symmetric matrix, for its condition number;
+//! - the eigenvalues of a general matrix, for the roots of a polynomial (its companion matrix):
+//!   the poles of an identified ARX model and of its transfer function.
 //!
 //! Matrices cross this module's boundary as row-major `Vec<Vec<f64>>` so that the rest of the
 //! calibration stays plain Rust.
@@ -64,6 +66,46 @@ pub(crate) fn symmetric_eigenvalues(s: &[Vec<f64>]) -> Option<Vec<f64>> {
     ev.iter().all(|v| v.is_finite()).then_some(ev)
 }
 
+/// Eigenvalues (re, im) of a general square matrix, in faer's order; `None` if the
+/// decomposition fails or gives a value that is not finite.
+pub(crate) fn eigenvalues(a: &[Vec<f64>]) -> Option<Vec<(f64, f64)>> {
+    let n = a.len();
+    if n == 0 {
+        return Some(Vec::new());
+    }
+    let m = to_mat(a, n);
+    let ev = m.eigenvalues().ok()?;
+    let out: Vec<(f64, f64)> = ev.iter().map(|c| (c.re, c.im)).collect();
+    out.iter()
+        .all(|(r, i)| r.is_finite() && i.is_finite())
+        .then_some(out)
+}
+
+/// Roots (re, im) of the monic polynomial z^n + c₁ z^(n−1) + … + c_n, given c₁ … c_n, as the
+/// eigenvalues of its companion matrix; `None` if a coefficient is not finite.
+pub(crate) fn monic_roots(c: &[f64]) -> Option<Vec<(f64, f64)>> {
+    if !c.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let n = c.len();
+    let comp: Vec<Vec<f64>> = (0..n)
+        .map(|i| {
+            (0..n)
+                .map(|j| {
+                    if i == 0 {
+                        -c[j]
+                    } else if j + 1 == i {
+                        1.0
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    eigenvalues(&comp)
+}
+
 /// Condition number λ_max / λ_min of a symmetric positive semi-definite matrix (∞ if singular).
 pub(crate) fn condition_number(s: &[Vec<f64>]) -> f64 {
     match symmetric_eigenvalues(s) {
@@ -104,5 +146,27 @@ mod tests {
         let (l1, l2) = ((7.0 - 5f64.sqrt()) / 2.0, (7.0 + 5f64.sqrt()) / 2.0);
         assert!((c - l2 / l1).abs() < 1e-12, "{c}");
         assert!(spd_inverse(&[vec![1.0, 1.0], vec![1.0, 1.0]]).is_none());
+    }
+
+    #[test]
+    fn roots_of_a_monic_polynomial() {
+        // (z − 2)(z + 0.5) = z² − 1.5 z − 1; z² + 1 has ±i.
+        let mut r = monic_roots(&[-1.5, -1.0]).unwrap();
+        r.sort_by(|a, b| a.0.total_cmp(&b.0));
+        assert!(
+            (r[0].0 + 0.5).abs() < 1e-12 && r[0].1.abs() < 1e-12,
+            "{r:?}"
+        );
+        assert!(
+            (r[1].0 - 2.0).abs() < 1e-12 && r[1].1.abs() < 1e-12,
+            "{r:?}"
+        );
+        let r = monic_roots(&[0.0, 1.0]).unwrap();
+        assert!(
+            r.iter()
+                .all(|(re, im)| re.abs() < 1e-12 && (im.abs() - 1.0).abs() < 1e-12)
+        );
+        assert_eq!(monic_roots(&[]).unwrap(), vec![]);
+        assert!(monic_roots(&[f64::NAN, 1.0]).is_none());
     }
 }

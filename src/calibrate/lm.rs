@@ -21,6 +21,20 @@
 //!   one side cannot be evaluated.
 //!
 //! Variables are scaled internally by `scale` so that every parameter is of order one.
+//!
+//! ## Bounds: an active set, not projection alone
+//! Projecting the full Gauss–Newton step onto the box is not a descent method when parameters
+//! are correlated: with friction pressed against its lower bound and the bladder stiffness free,
+//! the step wants friction below zero *and* moves the stiffness to compensate; the projection
+//! removes the first part and keeps the compensation, which then raises the cost, λ grows until
+//! the loop gives up, and the fit stops away from the optimum on the bound (issue 9 #3: a
+//! two-parameter fit ending at 19.1 N RMS where friction alone reached 16.2 N). So each
+//! iteration first freezes every parameter that sits on a bound with the gradient pushing it
+//! outward (at the lower bound with ∂cost/∂x > 0, at the upper with ∂cost/∂x < 0): its step
+//! is zero and the others take the Gauss–Newton step of the reduced problem, which is a descent
+//! direction. The gradient test uses the same projected gradient, so a point where only the
+//! frozen parameters would like to move counts as converged (the bound-constrained optimality
+//! condition).
 
 use super::linalg;
 
@@ -134,15 +148,37 @@ pub(crate) fn solve(pb: &Problem<'_>, x0: &[f64], max_iterations: usize) -> Opti
             converged = true; // nothing moves the residuals
             break;
         }
-        // Gradient test (scaled): ‖Jᵀr‖∞ relative to ‖J‖‖r‖.
+        // Gradient (scaled) Jᵀr, and the parameters a bound holds (see the module documentation).
         let grad: Vec<f64> = (0..p)
             .map(|i| js.iter().zip(&r).map(|(row, ri)| row[i] * ri).sum::<f64>())
             .collect();
-        let gmax = grad.iter().map(|g| g.abs()).fold(0.0, f64::max);
+        let frozen: Vec<bool> = (0..p)
+            .map(|i| {
+                (x[i] <= pb.lower[i] && grad[i] > 0.0) || (x[i] >= pb.upper[i] && grad[i] < 0.0)
+            })
+            .collect();
+        // Gradient test on the projected gradient: ‖Jᵀr‖∞ over the free parameters relative to
+        // ‖J‖‖r‖.
+        let gmax = grad
+            .iter()
+            .zip(&frozen)
+            .filter(|(_, f)| !**f)
+            .map(|(g, _)| g.abs())
+            .fold(0.0, f64::max);
         if gmax <= 1e-12 * nmax * c.sqrt() {
             converged = true;
             break;
         }
+        // The reduced problem: frozen columns are zero, so their damping row alone sets δ_i = 0.
+        let js: Vec<Vec<f64>> = js
+            .iter()
+            .map(|row| {
+                row.iter()
+                    .zip(&frozen)
+                    .map(|(v, f)| if *f { 0.0 } else { *v })
+                    .collect()
+            })
+            .collect();
         let diag: Vec<f64> = norms.iter().map(|n| n.max(1e-9 * nmax)).collect();
         let mut accepted = false;
         let mut small_step = false;
@@ -156,10 +192,15 @@ pub(crate) fn solve(pb: &Problem<'_>, x0: &[f64], max_iterations: usize) -> Opti
             }
             let mut b: Vec<f64> = r.iter().map(|v| -v).collect();
             b.extend(std::iter::repeat_n(0.0, p));
-            let Some(delta) = linalg::lstsq(&a, p, &b) else {
+            let Some(mut delta) = linalg::lstsq(&a, p, &b) else {
                 lambda *= 10.0;
                 continue;
             };
+            for (d, f) in delta.iter_mut().zip(&frozen) {
+                if *f {
+                    *d = 0.0;
+                }
+            }
             let mut xt: Vec<f64> = x
                 .iter()
                 .zip(&delta)
@@ -249,5 +290,35 @@ mod tests {
         };
         let s = solve(&pb, &[1.0, 0.1], 200).unwrap();
         assert_eq!(s.x[1], 0.5);
+    }
+
+    #[test]
+    fn a_bound_on_one_of_two_correlated_parameters_does_not_stall_the_other() {
+        // Linear r = x₀ a + x₁ c − y with nearly parallel columns; the free optimum (−1, 2) lies
+        // outside x₀ ≥ 0, so the optimum is x₀ = 0, x₁ = (c·y)/(c·c). Projecting the full
+        // Gauss–Newton step keeps x₁'s compensation for the x₀ it cannot take and stalls.
+        let c: Vec<f64> = (0..8).map(|i| 1.0 + 0.05 * i as f64).collect();
+        let y: Vec<f64> = c.iter().map(|c| -1.0 + 2.0 * c).collect();
+        let f = |x: &[f64]| -> Option<Vec<f64>> {
+            Some(c.iter().zip(&y).map(|(c, y)| x[0] + x[1] * c - y).collect())
+        };
+        let pb = Problem {
+            lower: vec![0.0, 0.0],
+            upper: vec![10.0, 10.0],
+            scale: vec![1.0, 1.0],
+            residuals: &f,
+        };
+        let best = c.iter().zip(&y).map(|(c, y)| c * y).sum::<f64>()
+            / c.iter().map(|c| c * c).sum::<f64>();
+        for start in [[0.5, 0.5], [3.0, 0.1], [0.0, 5.0]] {
+            let s = solve(&pb, &start, 200).unwrap();
+            assert!(s.converged, "{start:?}");
+            assert_eq!(s.x[0], 0.0, "{start:?}: {:?}", s.x);
+            assert!(
+                (s.x[1] - best).abs() < 1e-9,
+                "{start:?}: {:?} vs {best}",
+                s.x
+            );
+        }
     }
 }

@@ -18,11 +18,37 @@
 //! physical parameters ([`Param`]). Nothing in the model is replaced by a curve, so a calibration
 //! made at a few lengths extrapolates to the others through the braid geometry. The solver is
 //! Levenberg–Marquardt with central-difference Jacobians (step 10⁻⁵ of each parameter's scale),
-//! its linear steps solved by QR on faer, and bounds enforced by projection: the problems have a
+//! its linear steps solved by QR on faer, and bounds enforced by projection with an active set (a
+//! parameter that its bound holds drops out of the step, see `lm`): the problems have a
 //! handful of parameters, the max(F, 0) kink and regions where the model cannot be evaluated (a
 //! length the braid no longer reaches) are handled by LM's own step control (a trial that fails
 //! counts as a trial that raised the cost), and projection, unlike a log/logit transform, leaves
 //! the standard errors in SI.
+//!
+//! ## More freedom never fits worse, and the order of `--fit` does not matter
+//! A fit of more parameters contains every fit of fewer (hold the extra ones at their start
+//! values), so its cost must never end above theirs; yet one local LM run from the start can
+//! (issue 9 #3: friction alone 16.15 N RMS, friction with the bladder stiffness 19.12 N, because
+//! projecting the step onto friction's bound stalled the run; `lm` now freezes such bounds). Two
+//! choices make the property hold by construction rather than by luck:
+//!
+//! - **a canonical order**: the parameters are sorted into the order of [`Param::ALL`] before
+//!   anything is computed, so `--fit bladder_stiffness,friction` runs exactly the arithmetic of
+//!   `--fit friction,bladder_stiffness` and gives the same values, cost and report, which lists
+//!   them in that order (a repeated name is refused, [`Param::parse_list`]);
+//! - **nested starts over every subset**: each subset of the parameters, smallest first, is
+//!   fitted from the plain start and from the best fit of its subsets one parameter smaller (that
+//!   parameter back at its start value, which leaves the muscle bit for bit unchanged), keeping
+//!   the better run. LM never accepts a step that raises the cost, so by induction the fit of a
+//!   set is no worse than the fit of *any* subset of it, not only of the prefixes of one chosen
+//!   order; and since a subset's fit depends on nothing but the subset, a separate calibration of
+//!   that subset gives exactly the fit it was compared with. A plain multi-start would give no
+//!   such guarantee. The price is 2·(2^k − 1) − k LM runs for k parameters (4 for two, 26 for
+//!   four, 502 for all eight), most of them started close to their optimum: on 20 rows, two to
+//!   four parameters take a few hundredths of a second, all eight about 3 s.
+//!
+//! [`Calibration::started_from`] says which nested fit the winning run started from and
+//! [`Calibration::runs`] how many runs were made.
 //!
 //! Files: `table` (the CSV), `start` (starting muscles), `params` (what a parameter changes in the
 //! muscle, its bounds), `lm` and `linalg` (the solver on faer), `predict` (`bpm predict`),
@@ -274,7 +300,7 @@ pub struct Calibration {
     pub muscle: Muscle,
     /// Every prototype's fitted muscle, by key, in order of first appearance.
     pub prototypes: Vec<(String, Muscle)>,
-    /// Fitted parameters in the order asked for.
+    /// Fitted parameters in the canonical order of [`Param::ALL`], whatever the order asked for.
     pub values: Vec<FittedParam>,
     /// Correlation matrix of the fitted parameters (same order; a parameter without a standard
     /// error has zero correlations).
@@ -293,8 +319,13 @@ pub struct Calibration {
     pub residuals: Vec<Residual>,
     /// Identifiability and convergence warnings.
     pub warnings: Vec<String>,
-    /// Levenberg–Marquardt iterations.
+    /// Levenberg–Marquardt iterations of the run that gave the result.
     pub iterations: usize,
+    /// The nested fit that run started from: the parameters it had fitted, the others at their
+    /// start values; empty when it started from the plain start (see the module documentation).
+    pub started_from: Vec<Param>,
+    /// Levenberg–Marquardt runs made over the nested subsets, dimensionless count.
+    pub runs: usize,
 }
 
 /// The isometric force of a muscle held at `length_m` while inflated to `pressure`, as the
@@ -622,13 +653,128 @@ fn per_length(residuals: &[Residual]) -> Vec<LengthFit> {
     out
 }
 
+/// Largest number of parameters fitted at once: every [`Param`] once.
+const MAX_PARAMS: usize = Param::ALL.len();
+
+/// `params` in the canonical order of [`Param::ALL`] (the declaration order, which `Ord`
+/// follows), repeats removed.
+fn canonical(params: &[Param]) -> Vec<Param> {
+    let mut out = params.to_vec();
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// The outcome of [`fit_nested`].
+struct NestedFit {
+    /// The best run of the full set.
+    sol: lm::Solution,
+    /// The nested subset the best run started from (empty: the plain start).
+    started_from: Vec<Param>,
+    /// LM runs made.
+    runs: usize,
+}
+
+/// The best fit of one subset in [`fit_nested`]: its values in the subset's order, its cost
+/// ‖r‖² (N²) and the solution.
+struct SubsetFit {
+    x: Vec<f64>,
+    cost: f64,
+    sol: lm::Solution,
+    started_from: Vec<Param>,
+}
+
+/// Fit `params` (canonical order) so that the result is never worse than the fit of any subset
+/// of them (see the module documentation): every subset, smallest first, is fitted by
+/// Levenberg–Marquardt from the plain start `x0` and from the best fit of its subsets one
+/// parameter smaller (that parameter back at its start value), and keeps the better run. LM never
+/// raises the cost of its start, so by induction each subset's cost is at most that of every
+/// subset nested in it. A subset's fit depends only on the subset, so a separate calibration of
+/// a subset gives exactly the fit found here. `None` if the plain start cannot be evaluated.
+fn fit_nested(
+    groups: &[Group],
+    params: &[Param],
+    measured: &[f64],
+    x0: &[f64],
+    (lower, upper, scale): (&[f64], &[f64], &[f64]),
+) -> Option<NestedFit> {
+    let k = params.len();
+    debug_assert!((1..=MAX_PARAMS).contains(&k));
+    let m = measured.len();
+    let members = |mask: usize| -> Vec<usize> { (0..k).filter(|i| mask >> i & 1 == 1).collect() };
+    let cost = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
+    let mut fits: Vec<Option<SubsetFit>> = (0..1usize << k).map(|_| None).collect();
+    let mut runs = 0;
+    // Masks by size, then by value: subsets before the sets that contain them.
+    let mut masks: Vec<usize> = (1..1usize << k).collect();
+    masks.sort_by_key(|&mask| (mask.count_ones(), mask));
+    for mask in masks {
+        let idx = members(mask);
+        let sub: Vec<Param> = idx.iter().map(|&i| params[i]).collect();
+        let pick = |v: &[f64]| -> Vec<f64> { idx.iter().map(|&i| v[i]).collect() };
+        let residuals_fn = |x: &[f64]| -> Option<Vec<f64>> {
+            let f = predict_all(groups, &sub, x, m).ok()?;
+            Some(f.iter().zip(measured).map(|(f, y)| f - y).collect())
+        };
+        let problem = lm::Problem {
+            lower: pick(lower),
+            upper: pick(upper),
+            scale: pick(scale),
+            residuals: &residuals_fn,
+        };
+        // The best nested fit one parameter smaller, embedded (first in mask order on ties).
+        let mut nested: Option<(f64, Vec<f64>, Vec<Param>)> = None;
+        for &drop in &idx {
+            let Some(f) = &fits[mask & !(1 << drop)] else {
+                continue;
+            };
+            if nested.as_ref().is_none_or(|(c, _, _)| f.cost < *c) {
+                let inner = members(mask & !(1 << drop));
+                let x: Vec<f64> = idx
+                    .iter()
+                    .map(|&i| inner.iter().position(|&j| j == i).map_or(x0[i], |p| f.x[p]))
+                    .collect();
+                let from = inner.iter().map(|&i| params[i]).collect();
+                nested = Some((f.cost, x, from));
+            }
+        }
+        let mut best: Option<SubsetFit> = None;
+        let starts = nested
+            .map(|(_, x, from)| (x, from))
+            .into_iter()
+            .chain(std::iter::once((pick(x0), Vec::new())));
+        for (start, from) in starts {
+            runs += 1;
+            let Some(sol) = lm::solve(&problem, &start, MAX_ITERATIONS) else {
+                continue;
+            };
+            let c = cost(&sol.r);
+            if best.as_ref().is_none_or(|b| c < b.cost) {
+                best = Some(SubsetFit {
+                    x: sol.x.clone(),
+                    cost: c,
+                    sol,
+                    started_from: from,
+                });
+            }
+        }
+        fits[mask] = best;
+    }
+    let full = fits.pop().flatten()?;
+    Some(NestedFit {
+        sol: full.sol,
+        started_from: full.started_from,
+        runs,
+    })
+}
+
 /// Fit `req.fit` to `data`. See the module documentation for the model and the statistics.
 pub fn calibrate(
     data: &CalibrationData,
     req: &CalibrationRequest,
 ) -> Result<Calibration, CalibrateError> {
-    let params = &req.fit;
-    check(data, params)?;
+    check(data, &req.fit)?;
+    let params = &canonical(&req.fit);
     let file = data.source.clone();
     let m = data.points.len();
     let mut warnings = Vec::new();
@@ -663,21 +809,14 @@ pub fn calibrate(
             source,
         }
     })?;
-    let residuals_fn = |x: &[f64]| -> Option<Vec<f64>> {
-        let f = predict_all(&groups, params, x, m).ok()?;
-        Some(f.iter().zip(&measured).map(|(f, y)| f - y).collect())
-    };
-    let problem = lm::Problem {
-        lower: lower.clone(),
-        upper: upper.clone(),
-        scale: scale.clone(),
-        residuals: &residuals_fn,
-    };
-    let sol =
-        lm::solve(&problem, &x0, MAX_ITERATIONS).ok_or_else(|| CalibrateError::Numerical {
-            file: file.clone(),
-            message: "the starting point cannot be evaluated".into(),
+    let nested =
+        fit_nested(&groups, params, &measured, &x0, (&lower, &upper, &scale)).ok_or_else(|| {
+            CalibrateError::Numerical {
+                file: file.clone(),
+                message: "the starting point cannot be evaluated".into(),
+            }
         })?;
+    let sol = nested.sol;
     if !sol.converged {
         warnings.push(format!(
             "the fit stopped after {} iterations without meeting its convergence tests",
@@ -758,6 +897,8 @@ pub fn calibrate(
         residuals,
         warnings,
         iterations: sol.iterations,
+        started_from: nested.started_from,
+        runs: nested.runs,
     })
 }
 
@@ -846,6 +987,19 @@ impl Calibration {
             self.source,
             self.iterations
         );
+        if self.values.len() > 1 {
+            let _ = writeln!(
+                s,
+                "best of {} runs over the nested subsets of the parameters; this one started from {}",
+                self.runs,
+                if self.started_from.is_empty() {
+                    "the starting muscle".to_string()
+                } else {
+                    let names: Vec<_> = self.started_from.iter().map(|p| p.name()).collect();
+                    format!("the fit of {}", names.join(","))
+                }
+            );
+        }
         let _ = writeln!(
             s,
             "\n{:<18} {:>14} {:>14} {:>14}   bounds",

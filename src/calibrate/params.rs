@@ -183,7 +183,8 @@ pub(super) fn apply(base: &Muscle, params: &[Param], x: &[f64]) -> Result<Muscle
         let open0 = geometry::max_diameter_m(b0)? - base.end_diameter_m;
         let open = geometry::max_diameter_m(&m.braid)? - m.end_diameter_m;
         if open0 > 0.0 && open > 0.0 {
-            m.cone_generator_m = base.cone_generator_m * open / open0;
+            // The ratio first, exactly 1 at the start values (see `apply_shared`).
+            m.cone_generator_m = base.cone_generator_m * (open / open0);
         }
     }
     if let Some(v) = get(Param::BladderDiameter) {
@@ -202,8 +203,11 @@ pub(super) fn apply_shared(m: &mut Muscle, base: &Muscle, params: &[Param], x: &
         match p {
             Param::Friction => {
                 m.braid.friction_static = v;
+                // The ratio first: at the start value it is exactly 1, so a parameter held at
+                // its start leaves the muscle bit for bit as it was, and a nested fit (the
+                // module documentation of `calibrate`) has the same cost in the larger set.
                 m.braid.friction_dynamic = if base.braid.friction_static > 0.0 {
-                    base.braid.friction_dynamic * v / base.braid.friction_static
+                    base.braid.friction_dynamic * (v / base.braid.friction_static)
                 } else {
                     v
                 };

@@ -29,7 +29,7 @@ pub struct CalibrateArgs {
     pub format: ReportFormatArg,
 }
 
-/// `--format` of `bpm calibrate`.
+/// `--format` of `bpm calibrate` and `bpm identify`.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum ReportFormatArg {
     /// Human-readable report.

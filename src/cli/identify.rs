@@ -26,6 +26,10 @@ pub struct IdentifyArgs {
     /// Keep every K-th sample (a 10 ms simulation is best identified at 0.1 s: --decimate 10).
     #[arg(long, value_name = "K", default_value_t = 1)]
     pub decimate: usize,
+    /// Report on stdout as text or JSON (coefficients, transfer function, discretisation,
+    /// poles, stability, condition number, warnings). Warnings also go to stderr.
+    #[arg(long, value_enum, default_value_t = ReportFormatArg::Text)]
+    pub format: ReportFormatArg,
 }
 
 pub(super) fn identify(args: IdentifyArgs, _ctx: Ctx) -> Result<(), CliError> {
@@ -51,5 +55,13 @@ pub(super) fn identify(args: IdentifyArgs, _ctx: Ctx) -> Result<(), CliError> {
     .map_err(input)?;
     let series = series.decimate(args.decimate);
     let result = id::identify(&series, args.order, Some(args.validate)).map_err(input)?;
-    write_stdout(&result.report())
+    // Loud, whatever the format: an unstable or ill-conditioned model must not pass unnoticed.
+    for w in &result.warnings {
+        eprintln!("warning: {w}");
+    }
+    let text = match args.format {
+        ReportFormatArg::Text => result.report(),
+        ReportFormatArg::Json => result.to_json().map_err(|e| CliError::Internal(e.into()))?,
+    };
+    write_stdout(&text)
 }

@@ -174,14 +174,11 @@ impl Grid {
     pub fn cells(&self) -> u64 {
         [self.d_o_m.len(), self.fixture_ratio.len()]
             .iter()
-            .try_fold(self.turns.len() as u64, |a, &b| a.checked_mul(b as u64))
-            .unwrap_or(u64::MAX)
+            .fold(self.turns.len() as u64, |a, &b| a.saturating_mul(b as u64))
     }
     /// Number of candidate designs (cells × pressures); `u64::MAX` if that overflows.
     pub fn candidates(&self) -> u64 {
-        self.cells()
-            .checked_mul(self.pressure_pa.len() as u64)
-            .unwrap_or(u64::MAX)
+        self.cells().saturating_mul(self.pressure_pa.len() as u64)
     }
     /// (turns, D_o, ratio) of cell `c`; cells run n slowest, ratio fastest.
     pub fn cell(&self, c: u64) -> (f64, f64, f64) {
