@@ -39,7 +39,11 @@ pub const REL_TOL: f64 = 1e-9;
 /// How far `achieved` falls short of `required` (0 within [`REL_TOL`]).
 fn short_of(required: f64, achieved: f64) -> f64 {
     let d = required - achieved;
-    if d <= REL_TOL * required.abs() { 0.0 } else { d }
+    if d <= REL_TOL * required.abs() {
+        0.0
+    } else {
+        d
+    }
 }
 
 /// How far `value` exceeds `limit` (0 within [`REL_TOL`]; an infinite limit is never exceeded).
