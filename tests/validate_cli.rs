@@ -76,7 +76,10 @@ fn table_and_csv_formats_run() {
         .unwrap();
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.starts_with("table,row,prototype,measured,model,predicted,error_pct,reason\n"));
-    assert_eq!(text.lines().count(), 1 + 24 + 48);
+    let (rows, per) = text.split_once("\n\n").unwrap();
+    assert_eq!(rows.lines().count(), 1 + 24 + 48);
+    // Then the per-prototype table: a header and the 10 prototypes of the two tables.
+    assert_eq!(per.lines().count(), 1 + 10);
 }
 
 #[test]
@@ -220,4 +223,51 @@ fn stiffness_matches_the_eccentric_test_of_fig_3_23() {
         .map(|i| i as f64 * 1e-3)
         .find(|&dl| k_at(dl) >= 26e3);
     assert!(reach.is_some_and(|dl| dl > 0.03 && dl <= 0.05), "{reach:?}");
+}
+
+#[test]
+fn per_prototype_figures_with_the_thesis_figure_beside_them() {
+    let v = validate_json(&["--model", "force-based"]);
+    let list = v["per_prototype"]["force-based"].as_array().unwrap();
+    let get = |key: &str| {
+        list.iter()
+            .find(|p| p["prototype"] == key)
+            .unwrap_or_else(|| panic!("{key} missing in {list:?}"))
+    };
+    let n2 = get("n2_D1.9_E2.5_B2");
+    // The thesis's ramp RMS over the n2 rows (14.2 … 39.3 N per test) is 30.1 N; × √3 = 52.2 N.
+    let ramp = n2["thesis_ramp_rms_n"].as_f64().unwrap();
+    assert!((ramp - 30.12).abs() < 0.01, "{n2}");
+    let end = n2["thesis_end_point_rms_n"].as_f64().unwrap();
+    assert!((end - 30.123 * 3f64.sqrt()).abs() < 0.01, "{n2}");
+    // The RMS in N and as % of the largest force (693 N) agree with each other.
+    let rms = n2["force_rms_n"].as_f64().unwrap();
+    let pct = n2["force_rms_pct_of_max"].as_f64().unwrap();
+    assert!((rms / 693.0 * 100.0 - pct).abs() < 0.01, "{n2}");
+    assert_eq!(n2["better_than_thesis"], (rms < end));
+    // Concentric-only prototypes carry a contraction bias and no force figures.
+    let small = get("n3_D0.9_E1.3_B2");
+    assert!(small["contraction_bias_cm"].as_f64().is_some(), "{small}");
+    assert!(small["force_rms_n"].is_null());
+    // The table and the CSV carry the same figures.
+    let table = bpm()
+        .args(["validate", "--model", "force-based"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8(table.stdout).unwrap();
+    assert!(text.contains("Per prototype"), "{text}");
+    assert!(text.contains(&format!("{:.1}/{:.1}", ramp, end)), "{text}");
+    let csv = bpm()
+        .args(["validate", "--model", "force-based", "--format", "csv"])
+        .output()
+        .unwrap();
+    let csv = String::from_utf8(csv.stdout).unwrap();
+    assert!(
+        csv.contains("\nprototype,model,isometric_rows,force_rms_n"),
+        "{csv}"
+    );
+    assert!(
+        csv.contains(&format!("n2_D1.9_E2.5_B2,force-based,6,{rms:.3}")),
+        "{csv}"
+    );
 }

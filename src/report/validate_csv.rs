@@ -1,7 +1,9 @@
 //! `--format csv`: one line per (row, model), so a spreadsheet can pivot it.
 //!
 //! Columns: `table,row,prototype,measured,model,predicted,error_pct,reason`; forces in N for the
-//! isometric table, contractions in cm for the concentric one.
+//! isometric table, contractions in cm for the concentric one. After a blank line, a second
+//! table of per-prototype figures (RMS force error in N and % of the largest force, the thesis's
+//! own figure as published and converted to the end point, contraction bias and MAE in cm).
 
 use super::{ValidationFormat, error_pct};
 use crate::validate::{RowResult, Validation};
@@ -48,6 +50,31 @@ impl ValidationFormat for CsvFormat {
             String::from("table,row,prototype,measured,model,predicted,error_pct,reason\n");
         lines(&mut out, "isometric", &v.isometric);
         lines(&mut out, "concentric", &v.concentric);
+        // Per-prototype figures as a second table, after one blank line.
+        out.push_str(
+            "\nprototype,model,isometric_rows,force_rms_n,force_rms_pct_of_max,thesis_ramp_rms_n,thesis_end_point_rms_n,better_than_thesis,concentric_rows,contraction_bias_cm,contraction_mae_cm\n",
+        );
+        let f = |x: Option<f64>| x.map(|x| format!("{x:.3}")).unwrap_or_default();
+        for (id, list) in &v.per_prototype {
+            for p in list {
+                let _ = writeln!(
+                    out,
+                    "{},{id},{},{},{},{},{},{},{},{},{}",
+                    p.prototype,
+                    p.isometric_rows,
+                    f(p.force_rms_n),
+                    f(p.force_rms_pct_of_max),
+                    f(p.thesis_ramp_rms_n),
+                    f(p.thesis_end_point_rms_n),
+                    p.better_than_thesis
+                        .map(|b| b.to_string())
+                        .unwrap_or_default(),
+                    p.concentric_rows,
+                    f(p.contraction_bias_cm),
+                    f(p.contraction_mae_cm)
+                );
+            }
+        }
         out
     }
 }

@@ -1,7 +1,10 @@
 //! `--format json`: one object with the rows of each table and a per-model summary.
 //!
 //! `{"isometric": [{<input columns>, "predicted": {"<model>": N | null}, "errors": {...}}],
-//!   "concentric": [...], "summary": {"<model>": {...}}}`. Input cells that are numbers are
+//!   "concentric": [...], "summary": {"<model>": {...}},
+//!   "per_prototype": {"<model>": [{"prototype", "force_rms_n", "force_rms_pct_of_max",
+//!   "thesis_ramp_rms_n", "thesis_end_point_rms_n", "better_than_thesis", "contraction_bias_cm",
+//!   …}]}}`. Input cells that are numbers are
 //! written as numbers, empty cells as null; a model that cannot evaluate a row gets null and its
 //! reason under `errors`.
 
@@ -66,10 +69,26 @@ impl ValidationFormat for JsonFormat {
             }
             summary.insert(id.to_string(), o);
         }
+        let mut per = Map::new();
+        for (id, list) in &v.per_prototype {
+            let mut o = serde_json::to_value(list).expect("per-prototype figures serialise");
+            if let Value::Array(items) = &mut o {
+                for item in items.iter_mut().filter_map(Value::as_object_mut) {
+                    for val in item.values_mut() {
+                        if let Some(x) = val.as_f64().filter(|_| !val.is_u64()) {
+                            *val = json!(round(x, 3));
+                        }
+                    }
+                }
+            }
+            per.insert(id.to_string(), o);
+        }
         let out = json!({
             "isometric": rows(&v.isometric, 2),
             "concentric": rows(&v.concentric, 3),
             "summary": Value::Object(summary),
+            "per_prototype": Value::Object(per),
+            "thesis_conversion": "thesis_end_point_rms_n = thesis_ramp_rms_n × √3: the thesis quotes the RMS over a 0–207 kPa ramp; for an error proportional to pressure that is the end-point error / √3",
         });
         let mut s = serde_json::to_string_pretty(&out).expect("json serialises");
         s.push('\n');

@@ -110,6 +110,46 @@ impl ValidationFormat for TableFormat {
                 s.failed_rows
             );
         }
+        let _ = writeln!(
+            out,
+            "\nPer prototype (thesis: its model's ramp RMS over 0–207 kPa × √3, the end-point equivalent \
+             of an error that grows with pressure)"
+        );
+        let _ = writeln!(
+            out,
+            "{:<21} {:<22} {:>8} {:>9} {:>14} {:>7} {:>12} {:>11}",
+            "model",
+            "prototype",
+            "RMS N",
+            "% of max",
+            "thesis ramp/end",
+            "better",
+            "conc. bias cm",
+            "conc. MAE"
+        );
+        for (id, list) in &v.per_prototype {
+            for p in list {
+                let thesis = match (p.thesis_ramp_rms_n, p.thesis_end_point_rms_n) {
+                    (Some(a), Some(b)) => format!("{a:.1}/{b:.1}"),
+                    _ => "-".into(),
+                };
+                let better = p
+                    .better_than_thesis
+                    .map_or("-", |b| if b { "yes" } else { "no" });
+                let _ = writeln!(
+                    out,
+                    "{:<21} {:<22} {:>8} {:>9} {:>14} {:>7} {:>12} {:>11}",
+                    id.as_str(),
+                    p.prototype,
+                    opt(p.force_rms_n, 1),
+                    opt(p.force_rms_pct_of_max, 1),
+                    thesis,
+                    better,
+                    opt(p.contraction_bias_cm, 2),
+                    opt(p.contraction_mae_cm, 2)
+                );
+            }
+        }
         out
     }
 }

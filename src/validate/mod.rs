@@ -17,8 +17,10 @@ use crate::model::equilibrium::hanging_equilibrium;
 use crate::model::{GaugePressure, ModelError, ModelId, Motion, Muscle};
 use crate::spec::MuscleFamily;
 
-/// The isometric table columns (`n,d_o_cm,end_cm,pressure_kpa,length_cm[,max_force_n][,bladder_cm]`).
-pub const ISOMETRIC_COLUMNS: [Column; 7] = [
+/// The isometric table columns (`n,d_o_cm,end_cm,pressure_kpa,length_cm[,max_force_n]
+/// [,bladder_cm][,thesis_force_model_rms_n]`); the last is the thesis's own model error for the
+/// row's test, RMS over its 0–207 kPa pressure ramp (Tables ).
+pub const ISOMETRIC_COLUMNS: [Column; 8] = [
     Column {
         name: "n",
         example: "2",
@@ -52,6 +54,11 @@ pub const ISOMETRIC_COLUMNS: [Column; 7] = [
     Column {
         name: "bladder_cm",
         example: "2.0",
+        required: false,
+    },
+    Column {
+        name: "thesis_force_model_rms_n",
+        example: "14.2",
         required: false,
     },
 ];
@@ -140,6 +147,41 @@ pub struct Summary {
     pub failed_rows: usize,
 }
 
+/// Factor from the thesis's ramp RMS to an end-point RMS, √3, dimensionless.
+///
+/// The thesis quotes its model's error as the RMS over a pressure ramp from 0 to 207 kPa; the
+/// rows here are the end points (207 kPa). For an error that grows in proportion to the pressure,
+/// e(P) = e_end P / P_end, the RMS over a uniform ramp is e_end / √3, so the thesis's end-point
+/// error is its ramp RMS × √3. (An error constant over the ramp would make the factor 1: the
+/// conversion favours the thesis when its error is not proportional to pressure.)
+pub const RAMP_TO_END_POINT: f64 = 1.732_050_807_568_877_2;
+
+/// One prototype's error figures for one model. `None` where the table has no such rows.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct PrototypeSummary {
+    /// Prototype key, e.g. `n2_D1.9_E2.5_B2`.
+    pub prototype: String,
+    /// Isometric rows compared.
+    pub isometric_rows: usize,
+    /// RMS isometric force error, N.
+    pub force_rms_n: Option<f64>,
+    /// That RMS as % of the prototype's largest measured force.
+    pub force_rms_pct_of_max: Option<f64>,
+    /// The thesis's own model, RMS over the rows of its per-test ramp RMS, N
+    /// (`thesis_force_model_rms_n`).
+    pub thesis_ramp_rms_n: Option<f64>,
+    /// The thesis's figure converted to the end point, × [`RAMP_TO_END_POINT`], N.
+    pub thesis_end_point_rms_n: Option<f64>,
+    /// True when this model's RMS is below the thesis's end-point figure.
+    pub better_than_thesis: Option<bool>,
+    /// Concentric rows compared.
+    pub concentric_rows: usize,
+    /// Mean signed contraction error (predicted − measured), cm.
+    pub contraction_bias_cm: Option<f64>,
+    /// Mean absolute contraction error, cm.
+    pub contraction_mae_cm: Option<f64>,
+}
+
 /// The whole validation.
 #[derive(Clone, Debug, Default)]
 pub struct Validation {
@@ -153,6 +195,57 @@ pub struct Validation {
     pub concentric: Vec<RowResult>,
     /// Summary per model, in the order asked for.
     pub summary: Vec<(ModelId, Summary)>,
+    /// Per model, per prototype (isometric prototypes first, in table order, then the
+    /// concentric-only ones).
+    pub per_prototype: Vec<(ModelId, Vec<PrototypeSummary>)>,
+}
+
+fn rms(xs: &[f64]) -> Option<f64> {
+    mean(&xs.iter().map(|x| x * x).collect::<Vec<_>>()).map(f64::sqrt)
+}
+
+/// Per-prototype figures of model `id`.
+fn per_prototype(iso: &[RowResult], con: &[RowResult], id: ModelId) -> Vec<PrototypeSummary> {
+    let mut keys: Vec<&str> = Vec::new();
+    for r in iso.iter().chain(con) {
+        if !keys.contains(&r.prototype.as_str()) {
+            keys.push(&r.prototype);
+        }
+    }
+    keys.into_iter()
+        .map(|key| {
+            let rows: Vec<&RowResult> = iso.iter().filter(|r| r.prototype == key).collect();
+            let errs: Vec<f64> = rows
+                .iter()
+                .filter_map(|r| Some(prediction(r, id)? - r.measured?))
+                .collect();
+            let max = rows
+                .iter()
+                .filter_map(|r| r.measured)
+                .fold(0.0f64, f64::max);
+            let force_rms_n = rms(&errs);
+            let thesis: Vec<f64> = rows.iter().filter_map(|r| r.row.values[7]).collect();
+            let thesis_ramp_rms_n = rms(&thesis);
+            let thesis_end_point_rms_n = thesis_ramp_rms_n.map(|t| t * RAMP_TO_END_POINT);
+            let con_err: Vec<f64> = con
+                .iter()
+                .filter(|r| r.prototype == key)
+                .filter_map(|r| Some(prediction(r, id)? - r.measured?))
+                .collect();
+            PrototypeSummary {
+                prototype: key.to_string(),
+                isometric_rows: errs.len(),
+                force_rms_n,
+                force_rms_pct_of_max: force_rms_n.filter(|_| max > 0.0).map(|e| e / max * 100.0),
+                thesis_ramp_rms_n,
+                thesis_end_point_rms_n,
+                better_than_thesis: force_rms_n.zip(thesis_end_point_rms_n).map(|(a, b)| a < b),
+                concentric_rows: con_err.len(),
+                contraction_bias_cm: mean(&con_err),
+                contraction_mae_cm: mean(&con_err.iter().map(|e| e.abs()).collect::<Vec<_>>()),
+            }
+        })
+        .collect()
 }
 
 fn v(row: &Row, i: usize) -> f64 {
@@ -334,11 +427,16 @@ pub fn validate(
         .iter()
         .map(|&id| (id, summarise(&iso, &con, id)))
         .collect();
+    let per_prototype = models
+        .iter()
+        .map(|&id| (id, per_prototype(&iso, &con, id)))
+        .collect();
     Validation {
         isometric_source: isometric.map(|t| t.source.clone()),
         isometric: iso,
         concentric_source: concentric.map(|t| t.source.clone()),
         concentric: con,
         summary,
+        per_prototype,
     }
 }
