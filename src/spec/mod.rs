@@ -148,6 +148,17 @@ pub struct Limits {
     pub max_diameter_m: f64,
 }
 
+/// Default polytropic index of the gas in a spec, dimensionless: 1.0, isothermal.
+///
+/// Chosen from the evidence, the thesis's eccentric test (Fig. 3-23, 5.7): n2_D1.9 charged to
+/// 96 kPa at 26.5 cm, sealed and stretched slowly in a tensile machine, measured from 5 kN/m.
+/// The full model starts at 4.90 kN/m with n_g = 1.0 and at 5.96 kN/m with n_g = 1.4 (the
+/// thesis's adiabatic choice), and reaches the measured 26 kN/m after 4.1 and 3.3 cm
+/// (`cargo run --release --example eccentric_test`). A slow stretch lets the gas exchange heat
+/// with the walls, so isothermal is also the physical expectation. The same index is used for the
+/// speed requirement's simulations, so that one spec has one gas.
+pub const DEFAULT_POLYTROPIC_INDEX: f64 = 1.0;
+
 /// Largest grid a spec may ask for, candidates (10¹²: about 4 hours at 70 M/s). Larger grids
 /// are refused when the spec is read; the run itself is also refused up front when its measured
 /// estimate exceeds [`crate::sweep::MAX_RUN_SECONDS`].
@@ -272,7 +283,8 @@ pub struct DesignSpec {
     pub objective: Objective,
     /// How many ranked candidates to keep.
     pub top: usize,
-    /// Polytropic index of the sealed gas (isometric), 1…1.4.
+    /// Polytropic index of the gas (the sealed gas in isometric mode, the inflating gas of the
+    /// speed requirement), 1…1.4, dimensionless.
     pub polytropic_index: f64,
     /// Friction sign for the force requirement.
     pub force_motion: Motion,
@@ -618,13 +630,13 @@ impl Validator<'_> {
         };
         let polytropic_index = match &d.polytropic_index {
             Some(v) => {
-                let x = self.number("design.polytropic_index", v.get_ref(), v.span(), "1.4")?;
+                let x = self.number("design.polytropic_index", v.get_ref(), v.span(), "1.0")?;
                 if !(1.0..=1.4).contains(&x) {
                     return Err(self.err(v.span(), format!("design.polytropic_index: {x} is outside 1.0 (isothermal) … 1.4 (adiabatic)")));
                 }
                 x
             }
-            None => 1.4,
+            None => DEFAULT_POLYTROPIC_INDEX,
         };
         let lim = &raw.limits;
         let opt = |k: &str, v: &Option<Sv>, dim| -> Result<f64, SpecError> {

@@ -64,7 +64,7 @@ fn check(spec: &DesignSpec, c: &Candidate) -> (Candidate, Option<String>) {
         sp.inlet_area_m2,
         sp.area_basis,
         schedule,
-        1.3,
+        spec.polytropic_index,
         c.rest_length_m,
         None,
     );
