@@ -271,3 +271,70 @@ fn per_prototype_figures_with_the_thesis_figure_beside_them() {
         "{csv}"
     );
 }
+
+#[test]
+fn a_calibrated_cone_predicts_the_same_in_validate_as_in_predict() {
+    // Issue 10 #7: `validate --muscle` rebuilt the cone from the family and dropped a calibrated
+    // end geometry.
+    let rows: String = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/isometric_force.csv"
+    ))
+    .unwrap()
+    .lines()
+    .enumerate()
+    .filter(|(i, l)| *i == 0 || l.starts_with("2,1.9,2.5,"))
+    .map(|(_, l)| format!("{l}\n"))
+    .collect();
+    let (dir, data) = temp_csv("cone", &rows);
+    let muscle = dir.0.join("cal.toml");
+    bpm()
+        .args(["calibrate", "--quiet", "--fit", "cone", "--data"])
+        .arg(&data)
+        .arg("--out")
+        .arg(&muscle)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&muscle).unwrap();
+    let cone: f64 = text
+        .lines()
+        .find_map(|l| l.strip_prefix("cone_generator_m = "))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let preset = bpm_design::model::Muscle::doumit_pet(2.0, 0.019, 0.025, 0.020).unwrap();
+    assert!(
+        (cone / preset.cone_generator_m - 1.0).abs() > 0.05,
+        "the fit did not move the cone ({cone}), so this test shows nothing"
+    );
+    let predicted = bpm()
+        .args(["predict", "--muscle"])
+        .arg(&muscle)
+        .arg("--data")
+        .arg(&data)
+        .output()
+        .unwrap();
+    let predicted = String::from_utf8(predicted.stdout).unwrap();
+    let v = validate_json(&[
+        "--muscle",
+        muscle.to_str().unwrap(),
+        "--isometric",
+        data.to_str().unwrap(),
+        "--model",
+        "force-based",
+    ]);
+    let header: Vec<&str> = predicted.lines().next().unwrap().split(',').collect();
+    let col = header
+        .iter()
+        .position(|h| *h == "predicted_force_n")
+        .unwrap();
+    for (line, row) in predicted
+        .lines()
+        .skip(1)
+        .zip(v["isometric"].as_array().unwrap())
+    {
+        let p: f64 = line.split(',').nth(col).unwrap().parse().unwrap();
+        let q = row["predicted"]["force-based"].as_f64().unwrap();
+        assert!((p - q).abs() < 0.01, "predict {p} N, validate {q} N");
+    }
+}

@@ -12,6 +12,7 @@
 pub mod bladder;
 pub mod dynamics;
 pub mod equilibrium;
+pub mod family;
 pub mod force;
 pub mod friction;
 pub mod geometry;

@@ -15,7 +15,7 @@
 //! |---|---|
 //! | θ_o = 20° | 3.2: "D_o and L_o are measured when the braid angle is 20°" |
 //! | w = 0.96 mm | 5.1.2: four 0.254 mm PET monofilaments form a band ≈ 0.96 mm wide |
-//! | N·w | Table 4-2 with (4-10): sin θ_js cos θ_js = N w / (2 L_y / n); 12° for the D1.9 braid, 13.5° for the D0.9 braid; other diameters keep the 12° coverage ("irrespective of their length", 6.1) |
+//! | N·w | Table 4-2 with (4-10): sin θ_js cos θ_js = N w / (2 L_y / n); 12° for the D1.9 braid, 13.5° for the D0.9 braid; between and beyond them the power law through both ([`pet_band_cover_m`]), so the family is smooth in D_o |
 //! | t_f = 0.508 mm | two crossing layers of 0.254 mm filaments (5.1.2) |
 //! | E = 3 GPa | 5.1.2, PET tensile test (Fig. 5-2) |
 //! | ν = 0.40 | PET handbook value (the thesis gives none) |
@@ -169,16 +169,33 @@ pub const PET_BAND_WIDTH_M: f64 = 0.96e-3;
 /// PET filament diameter, m (5.1.2).
 pub const PET_FILAMENT_M: f64 = 0.254e-3;
 
-/// Stretched jamming angle of the thesis braids by diameter (Table 4-2, computed values), rad.
-fn pet_jam_angle(d_o_m: f64) -> f64 {
-    // The D0.9 braid (13.5°) and the D1.9 braid (12°) are the two measured braids; every other
-    // diameter keeps the coverage of the D1.9 braid, as chapter 6 does for its design charts.
-    let deg = if (d_o_m - 0.009).abs() < 1.0e-3 {
-        13.5
-    } else {
-        12.0
-    };
-    deg * PI / 180.0
+/// Braid coverage N·w of the thesis's D1.9 braid, m: (4-10) with its computed stretched
+/// jamming angle of 12° (Table 4-2), N·w = 2 (π D_o / sin θ_o) sin 12° cos 12°.
+fn pet_cover_d19() -> f64 {
+    let js = 12.0 * PI / 180.0;
+    2.0 * (PI * 0.019 / THETA_O.sin()) * js.sin() * js.cos()
+}
+
+/// Braid coverage N·w of the thesis's D0.9 braid, m: (4-10) with 13.5° (Table 4-2).
+fn pet_cover_d09() -> f64 {
+    let js = 13.5 * PI / 180.0;
+    2.0 * (PI * 0.009 / THETA_O.sin()) * js.sin() * js.cos()
+}
+
+/// Band coverage N·w of a PET braid of original diameter `d_o_m` (m), m.
+///
+/// The thesis measured two braids: D1.9 (12°) and D0.9 (13.5°), Table 4-2. Through (4-10) they
+/// fix N·w = 7.10 cm and 3.75 cm: the narrower braid has fewer bands, but not in proportion to
+/// its circumference (a braid of the D1.9 coverage scaled down to 0.9 cm would jam at 32°). A
+/// sweep needs one smooth family, so N·w follows the power law through the two measured braids,
+/// N·w = N·w₁.₉ (D_o / 1.9 cm)^α with α = ln(N·w₀.₉ / N·w₁.₉) / ln(0.9 / 1.9) = 0.855: both
+/// measured braids are reproduced exactly and every other diameter lies on one curve (12.5° at
+/// 1.45 cm, 10.4° at 5 cm, 14.8° at 0.5 cm). It replaces a switch at D_o = 0.9 ± 0.1 cm that
+/// made the jamming angle jump inside a continuous design variable.
+pub fn pet_band_cover_m(d_o_m: f64) -> f64 {
+    let (c19, c09) = (pet_cover_d19(), pet_cover_d09());
+    let alpha = (c09 / c19).ln() / (0.009f64 / 0.019).ln();
+    c19 * (d_o_m / 0.019).powf(alpha)
 }
 
 impl Muscle {
@@ -212,9 +229,7 @@ impl Muscle {
         positive("end_diameter_m", end_m)?;
         positive("bladder.diameter_m", bladder_m)?;
         let fibre_length = PI * turns * d_o_m / THETA_O.sin();
-        let per_turn = fibre_length / turns;
-        let js = pet_jam_angle(d_o_m);
-        let nw = 2.0 * per_turn * js.sin() * js.cos();
+        let nw = pet_band_cover_m(d_o_m);
         let braid = Braid {
             fibre_length_m: fibre_length,
             turns,

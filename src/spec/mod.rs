@@ -10,9 +10,8 @@
 
 mod raw;
 
+pub use crate::model::family::MuscleFamily;
 use crate::model::force::Motion;
-use crate::model::muscle::THETA_O;
-use crate::model::{ModelError, Muscle};
 use crate::units::{Dimension, format_si, parse_quantity};
 use std::path::Path;
 use thiserror::Error;
@@ -199,51 +198,6 @@ impl Grid {
         let d = ((c / nr) % nd) as usize;
         let n = (c / (nr * nd)) as usize;
         (self.turns[n], self.d_o_m[d], self.fixture_ratio[r])
-    }
-}
-
-/// The braid and bladder family a sweep builds its candidates from: a template muscle whose
-/// materials, braid coverage N w / (L_y / n), wall thicknesses and bladder-to-braid diameter ratio
-/// carry over to every (n, D_o, d).
-#[derive(Clone, Debug, PartialEq)]
-pub struct MuscleFamily {
-    /// Where it came from ("doumit-pet" or a file).
-    pub source: String,
-    template: Muscle,
-}
-
-impl MuscleFamily {
-    /// The thesis PET braid with a bladder that matches the braid (B = D_o, thesis 3.3.5).
-    pub fn doumit_pet() -> MuscleFamily {
-        MuscleFamily {
-            source: "doumit-pet".into(),
-            template: Muscle::doumit_pet(1.0, 0.019, 0.013, 0.019).expect("preset is valid"),
-        }
-    }
-
-    /// A family from any muscle description.
-    pub fn from_muscle(source: String, template: Muscle) -> MuscleFamily {
-        MuscleFamily { source, template }
-    }
-
-    /// The template muscle.
-    pub fn template(&self) -> &Muscle {
-        &self.template
-    }
-
-    /// The candidate with `turns` revolutions, original diameter `d_o_m` and fixture `end_m`.
-    pub fn build(&self, turns: f64, d_o_m: f64, end_m: f64) -> Result<Muscle, ModelError> {
-        let t = &self.template;
-        let coverage = t.braid.band_count * t.braid.band_width_m / t.braid.fibre_per_turn_m();
-        let mut braid = t.braid.clone();
-        braid.turns = turns;
-        braid.fibre_length_m = std::f64::consts::PI * turns * d_o_m / THETA_O.sin();
-        braid.band_count = coverage * braid.fibre_per_turn_m() / braid.band_width_m;
-        let mut bladder = t.bladder.clone();
-        bladder.diameter_m = d_o_m * t.bladder.diameter_m / t.braid.original_diameter_m();
-        bladder.length_m = braid.original_length_m();
-        let cone = crate::model::muscle::default_cone_generator(&braid, end_m)?;
-        Muscle::new(braid, bladder, end_m, cone)
     }
 }
 

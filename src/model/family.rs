@@ -1,0 +1,143 @@
+//! A muscle family: how a sweep (or a validation over many prototypes) builds a muscle of any
+//! turns n, original diameter D_o and fixture d from one template.
+//!
+//! It lives with the physics because what carries over from the template is a physical claim:
+//! the same materials (fibre, bladder, friction), the same wall thicknesses, the same
+//! bladder-to-braid diameter ratio B / D_o, and the same end geometry relative to the braid. The
+//! braid follows from the definitions of thesis 4.1: L_y = π n D_o / sin θ_o (4-1, 4-2).
+//!
+//! - **Coverage N·w.** For the `doumit-pet` family it follows the PET braid law through the two
+//!   measured braids of Table 4-2 ([`pet_band_cover_m`]), so the jamming angles vary smoothly
+//!   with D_o. For a family from a muscle file (a calibrated or commercial muscle, one braid), the
+//!   template's coverage per unit fibre length, N·w / (L_y / n), carries over, which keeps its
+//!   jamming angles (4-10).
+//! - **End cones.** The cone generator L_z keeps the template's ratio to the shortest generator
+//!   that reaches every reachable diameter, L_z / max(D_max − d, d − D_min)/2. For the preset that
+//!   ratio is exactly 1; for a muscle whose cone was calibrated (`bpm calibrate --fit cone`) the
+//!   calibrated end geometry carries over, so the calibrated muscle predicts the same in
+//!   `validate --muscle` and `design --muscle` as in `predict` (for its own n, D_o and d the
+//!   family gives back the template itself).
+
+use super::muscle::{THETA_O, default_cone_generator, pet_band_cover_m};
+use super::{ModelError, Muscle};
+
+/// How a family's braids are covered with bands.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Coverage {
+    /// The PET braid law of the thesis braids (N·w as a function of D_o).
+    PetLaw,
+    /// A fixed coverage per unit fibre length per turn, N·w / (L_y / n), dimensionless.
+    PerTurn(f64),
+}
+
+/// The braid and bladder family a sweep builds its candidates from (see the module doc).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MuscleFamily {
+    /// Where it came from ("doumit-pet" or a file).
+    pub source: String,
+    template: Muscle,
+    coverage: Coverage,
+    /// L_z of the template over its shortest reaching generator, dimensionless.
+    cone_ratio: f64,
+}
+
+impl MuscleFamily {
+    /// The thesis PET braid with a bladder that matches the braid (B = D_o, thesis 3.3.5).
+    pub fn doumit_pet() -> MuscleFamily {
+        let template = Muscle::doumit_pet(1.0, 0.019, 0.013, 0.019).expect("preset is valid");
+        MuscleFamily {
+            source: "doumit-pet".into(),
+            template,
+            coverage: Coverage::PetLaw,
+            cone_ratio: 1.0,
+        }
+    }
+
+    /// A family from any muscle description. Its cone ratio is measured against the shortest
+    /// reaching generator of its own braid; a template whose fixture is too wide for that keeps
+    /// ratio 1.
+    pub fn from_muscle(source: String, template: Muscle) -> MuscleFamily {
+        let b = &template.braid;
+        let coverage = Coverage::PerTurn(b.band_count * b.band_width_m / b.fibre_per_turn_m());
+        let cone_ratio = default_cone_generator(b, template.end_diameter_m)
+            .map_or(1.0, |lz| template.cone_generator_m / lz);
+        MuscleFamily {
+            source,
+            template,
+            coverage,
+            cone_ratio,
+        }
+    }
+
+    /// The template muscle.
+    pub fn template(&self) -> &Muscle {
+        &self.template
+    }
+
+    /// The candidate with `turns` revolutions, original diameter `d_o_m` (m) and fixture `end_m`
+    /// (m).
+    pub fn build(&self, turns: f64, d_o_m: f64, end_m: f64) -> Result<Muscle, ModelError> {
+        let t = &self.template;
+        let mut braid = t.braid.clone();
+        braid.turns = turns;
+        braid.fibre_length_m = std::f64::consts::PI * turns * d_o_m / THETA_O.sin();
+        braid.band_count = match self.coverage {
+            Coverage::PetLaw => pet_band_cover_m(d_o_m),
+            Coverage::PerTurn(c) => c * braid.fibre_per_turn_m(),
+        } / braid.band_width_m;
+        let mut bladder = t.bladder.clone();
+        bladder.diameter_m = d_o_m * t.bladder.diameter_m / t.braid.original_diameter_m();
+        bladder.length_m = braid.original_length_m();
+        let cone = default_cone_generator(&braid, end_m)? * self.cone_ratio;
+        Muscle::new(braid, bladder, end_m, cone)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn the_pet_family_reproduces_both_measured_braids_and_is_smooth() {
+        let f = MuscleFamily::doumit_pet();
+        for (d_o, deg) in [(0.019, 12.0), (0.009, 13.5)] {
+            let m = f.build(2.0, d_o, 0.6 * d_o).unwrap();
+            let (js, _) = crate::model::geometry::jamming_angles(&m.braid).unwrap();
+            assert_relative_eq!(js.to_degrees(), deg, epsilon = 1e-9);
+            // The same as the prototype preset of that diameter.
+            let p = Muscle::doumit_pet(2.0, d_o, 0.6 * d_o, d_o).unwrap();
+            assert_relative_eq!(m.braid.band_count, p.braid.band_count, epsilon = 1e-9);
+        }
+        // No jump across 0.8…1.0 cm: the angle falls monotonically with D_o in small steps.
+        let js = |d: f64| {
+            let m = f.build(2.0, d, 0.6 * d).unwrap();
+            crate::model::geometry::jamming_angles(&m.braid).unwrap().0
+        };
+        let mut prev = js(0.0075);
+        for i in 1..=50 {
+            let d = 0.0075 + i as f64 * 1e-4;
+            let x = js(d);
+            assert!(
+                x < prev && prev - x < 0.01f64.to_radians() * 10.0,
+                "{d}: {prev} → {x}"
+            );
+            prev = x;
+        }
+    }
+
+    #[test]
+    fn a_calibrated_cone_carries_over() {
+        let mut m = Muscle::doumit_pet(2.0, 0.019, 0.013, 0.020).unwrap();
+        m.cone_generator_m *= 1.3;
+        let f = MuscleFamily::from_muscle("calibrated".into(), m.clone());
+        // Its own geometry gives the template back, cone included.
+        let same = f.build(2.0, 0.019, 0.013).unwrap();
+        assert_relative_eq!(same.cone_generator_m, m.cone_generator_m, epsilon = 1e-12);
+        assert_relative_eq!(same.braid.band_count, m.braid.band_count, epsilon = 1e-9);
+        // Another fixture keeps the 1.3 ratio to its own shortest generator.
+        let other = f.build(2.0, 0.019, 0.016).unwrap();
+        let lz = default_cone_generator(&other.braid, 0.016).unwrap();
+        assert_relative_eq!(other.cone_generator_m / lz, 1.3, epsilon = 1e-9);
+    }
+}
