@@ -22,7 +22,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             // P_abs V^n_g = const from the charge (absolute pressures in the gas law).
             let p = (96e3 + ATMOSPHERE_PA) * (s0.gas_volume_m3 / s.gas_volume_m3).powf(n_g)
                 - ATMOSPHERE_PA;
-            Ok(stiffness_full(&m, t, GaugePressure(p), n_g, Motion::Stretching)?)
+            Ok(stiffness_full(
+                &m,
+                t,
+                GaugePressure(p),
+                n_g,
+                Motion::Stretching,
+            )?)
         };
         let reach = (0..=80)
             .map(|i| i as f64 * 1e-3)
