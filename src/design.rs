@@ -55,10 +55,9 @@ pub struct StateFile {
     pub spec_text: String,
     /// Which slice this is.
     pub shard: Shard,
-    /// The muscle family the candidates were built from (a `--muscle` may override the spec's).
-    pub family_source: String,
-    /// Its template muscle.
-    pub family: crate::model::Muscle,
+    /// The muscle family the candidates were built from (a `--muscle` may override the spec's),
+    /// whole: a merge builds exactly the muscles the shards built.
+    pub family: crate::model::family::MuscleFamily,
     /// The state.
     pub state: SweepState,
 }
@@ -225,8 +224,7 @@ pub fn run(
         spec_base: source.base.clone(),
         spec_text: spec.text.clone(),
         shard,
-        family_source: spec.family.source.clone(),
-        family: spec.family.template().clone(),
+        family: spec.family.clone(),
         state: st,
     };
     render(spec, info, &state_file, speed_progress)
@@ -285,7 +283,7 @@ pub fn merge(dirs: &[PathBuf], progress: &dyn Fn(&str)) -> Result<Merged, MergeE
         if p.family != first.family {
             return Err(MergeError::Mismatch(format!(
                 "{} and {} were built from different muscles ({} and {})",
-                first.spec_file, p.spec_file, first.family_source, p.family_source
+                first.spec_file, p.spec_file, first.family.source, p.family.source
             )));
         }
         if p.shard.count != count {
@@ -304,8 +302,7 @@ pub fn merge(dirs: &[PathBuf], progress: &dyn Fn(&str)) -> Result<Merged, MergeE
         )));
     }
     let mut spec = crate::spec::parse(&first.spec_file, &first.spec_text, &first.spec_base)?;
-    spec.family =
-        crate::spec::MuscleFamily::from_muscle(first.family_source.clone(), first.family.clone());
+    spec.family = first.family.clone();
     let (spec_file, spec_base, spec_id) = (
         first.spec_file.clone(),
         first.spec_base.clone(),
@@ -323,8 +320,7 @@ pub fn merge(dirs: &[PathBuf], progress: &dyn Fn(&str)) -> Result<Merged, MergeE
         spec_base,
         spec_text: spec.text.clone(),
         shard: Shard::ALL,
-        family_source: spec.family.source.clone(),
-        family: spec.family.template().clone(),
+        family: spec.family.clone(),
         state,
     };
     let info = RunInfo {

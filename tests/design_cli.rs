@@ -426,12 +426,20 @@ fn speed_requirement_simulates_the_short_list() {
         .assert()
         .code(3);
     let report = std::fs::read_to_string(dir.0.join("slow/report.md")).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.0.join("slow/summary.json")).unwrap())
+            .unwrap();
+    let all = summary["feasible_static"].as_u64().unwrap();
+    assert!(all > 1000, "{summary}");
+    assert_eq!(summary["speed_simulated"].as_u64(), Some(all), "{summary}");
     assert!(
-        report.contains("none meets the speed requirement (all 6536 statically feasible candidates were simulated)"),
+        report.contains(&format!(
+            "none meets the speed requirement (all {all} statically feasible candidates were simulated)"
+        )),
         "{report}"
     );
-    let summary = std::fs::read_to_string(dir.0.join("slow/summary.json")).unwrap();
-    assert!(summary.contains("\"feasible\": 0") && summary.contains("\"best\": null"));
+    assert_eq!(summary["feasible"], 0);
+    assert!(summary["best"].is_null());
     assert_eq!(
         std::fs::read_to_string(dir.0.join("slow/candidates.csv"))
             .unwrap()

@@ -20,9 +20,10 @@
 
 use super::muscle::{THETA_O, default_cone_generator, pet_band_cover_m};
 use super::{ModelError, Muscle};
+use serde::{Deserialize, Serialize};
 
 /// How a family's braids are covered with bands.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 enum Coverage {
     /// The PET braid law of the thesis braids (N·w as a function of D_o).
     PetLaw,
@@ -30,8 +31,9 @@ enum Coverage {
     PerTurn(f64),
 }
 
-/// The braid and bladder family a sweep builds its candidates from (see the module doc).
-#[derive(Clone, Debug, PartialEq)]
+/// The braid and bladder family a sweep builds its candidates from (see the module doc). It is
+/// stored whole in a shard's state, so a merge builds exactly the muscles the shards built.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MuscleFamily {
     /// Where it came from ("doumit-pet" or a file).
     pub source: String,
