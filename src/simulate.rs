@@ -11,10 +11,14 @@
 
 use crate::model::dynamics::{self, Phase, PhaseKind, SimConfig, SimError, SimResult};
 use crate::model::equilibrium::hanging_equilibrium;
-use crate::model::{ATMOSPHERE_PA, AbsolutePressure, GaugePressure, ModelId, Muscle, geometry};
+use crate::model::muscle::THETA_O;
+use crate::model::{
+    ATMOSPHERE_PA, AbsolutePressure, GaugePressure, ModelError, ModelId, Muscle, geometry,
+};
 use crate::report::round_to as r;
 use serde_json::json;
 use std::fmt::Write;
+use thiserror::Error;
 
 /// How a given valve area is to be read.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -71,6 +75,152 @@ pub fn parse_prototype(code: &str) -> Result<(f64, f64, f64, f64), String> {
             "prototype \"{code}\" needs turns, D and E parts; {example}"
         )),
     }
+}
+
+/// Why a prototype code gives no muscle that can be simulated. Messages name the part of the
+/// code, its valid range and a code that works.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum PrototypeError {
+    /// The code does not parse ([`parse_prototype`]'s message).
+    #[error("{0}")]
+    Syntax(String),
+    /// A part of the code is out of its physical range.
+    #[error("prototype \"{code}\": {part} is out of range: {expected}; e.g. {example}")]
+    OutOfRange {
+        /// The code as given.
+        code: String,
+        /// The part and its value, e.g. "the end fixture E = 6 cm".
+        part: String,
+        /// The valid range.
+        expected: String,
+        /// A code that works.
+        example: String,
+    },
+    /// Too few turns: the fibre is shorter than the two end cones need at the angle as made.
+    #[error(
+        "prototype \"{code}\": turns n = {turns} is too few for this braid diameter and end fixture: the fibre, L_y = π n D_o / sin 20° = {}, is shorter than the two end cones need at the braid angle as made (20°); the valid range is n ≥ {min_turns} for D and E as given, e.g. {example}",
+        crate::units::format_si(*.fibre_m, crate::units::Dimension::Length)
+    )]
+    TooFewTurns {
+        /// The code as given.
+        code: String,
+        /// Turns n of the code (a count of revolutions).
+        turns: f64,
+        /// Its fibre length L_y, m.
+        fibre_m: f64,
+        /// The fewest turns that give a muscle at 20° (rounded up to 0.001).
+        min_turns: f64,
+        /// A code that works.
+        example: String,
+    },
+    /// Any other reason the muscle cannot be simulated.
+    #[error("prototype \"{code}\": {reason}")]
+    Muscle {
+        /// The code as given.
+        code: String,
+        /// The reason, naming the muscle keys.
+        reason: String,
+    },
+}
+
+/// `code` with its turns part replaced by `n{turns}`.
+fn with_turns(code: &str, turns: f64) -> String {
+    code.split('_')
+        .map(|p| {
+            let is_turns = (p.starts_with('n') && p[1..].parse::<f64>().is_ok())
+                || (p.ends_with('n') && p[..p.len() - 1].parse::<f64>().is_ok());
+            if is_turns {
+                format!("n{turns}")
+            } else {
+                p.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("_")
+}
+
+/// Whether the preset braid with `n` turns can take the braid angle as made (20°), strictly
+/// short of its full-contraction stop, so that it can start there and contract.
+fn starts_at_theta_o(n: f64, d_o: f64, end: f64, bladder: f64) -> bool {
+    Muscle::doumit_pet(n, d_o, end, bladder)
+        .ok()
+        .and_then(|m| geometry::frustum_angle_range(&m).ok())
+        .is_some_and(|(lo, hi)| lo <= THETA_O && THETA_O < hi - 1e-6 * (hi - lo))
+}
+
+/// The muscle of a thesis prototype code (the `doumit-pet` preset), checked so that the
+/// simulator can start it at the braid angle as made: a part out of range is named in the code's
+/// own terms (n, D, E, B) with its valid range.
+pub fn prototype_muscle(code: &str) -> Result<Muscle, PrototypeError> {
+    let (n, d_o, end, bladder) = parse_prototype(code).map_err(PrototypeError::Syntax)?;
+    let example = "n2_D1.9_E1.3_B2.0".to_string();
+    let m = Muscle::doumit_pet(n, d_o, end, bladder).map_err(|e| match e {
+        ModelError::InvalidParameter {
+            name,
+            value,
+            expected,
+        } => {
+            let part = match name {
+                "braid.turns" => format!("the turns n = {value}"),
+                "d_o" => format!("the braid diameter D = {} cm", value * 100.0),
+                "end_diameter_m" => format!("the end fixture E = {} cm", value * 100.0),
+                "bladder.diameter_m" => format!("the bladder B = {} cm", value * 100.0),
+                other => format!("{other} = {value}"),
+            };
+            PrototypeError::OutOfRange {
+                code: code.to_string(),
+                part,
+                expected,
+                example: example.clone(),
+            }
+        }
+        other => PrototypeError::Muscle {
+            code: code.to_string(),
+            reason: other.to_string(),
+        },
+    })?;
+    if starts_at_theta_o(n, d_o, end, bladder) {
+        return Ok(m);
+    }
+    // More turns lengthen the fibre and leave the cones as they are: find the fewest that work.
+    let mut good = n.max(1e-3);
+    while !starts_at_theta_o(good, d_o, end, bladder) {
+        good *= 2.0;
+        if good > 1e4 {
+            return Err(PrototypeError::Muscle {
+                code: code.to_string(),
+                reason: dynamics::shape_diagnosis(&m),
+            });
+        }
+    }
+    if good <= n {
+        // Not a matter of turns (the code's n is already enough).
+        return Err(PrototypeError::Muscle {
+            code: code.to_string(),
+            reason: dynamics::shape_diagnosis(&m),
+        });
+    }
+    let mut bad = n;
+    for _ in 0..60 {
+        let mid = 0.5 * (good + bad);
+        if starts_at_theta_o(mid, d_o, end, bladder) {
+            good = mid;
+        } else {
+            bad = mid;
+        }
+    }
+    let min_turns = (good * 1000.0).ceil() / 1000.0;
+    let whole = (1..=64)
+        .map(|k| (min_turns.ceil() as i64 + k - 1) as f64)
+        .find(|&k| starts_at_theta_o(k, d_o, end, bladder))
+        .unwrap_or(min_turns);
+    Err(PrototypeError::TooFewTurns {
+        code: code.to_string(),
+        turns: n,
+        fibre_m: m.braid.fibre_length_m,
+        min_turns,
+        example: with_turns(code, whole),
+    })
 }
 
 /// Parse a valve schedule such as `inflate:5s,hold:2s,exhaust:3s` or `inflate@60%:4s`
@@ -132,9 +282,27 @@ pub struct SimRequest {
 }
 
 /// The deflated length to start from when none is given: the frustum length at the braid angle
-/// as made, 20°, m.
+/// as made, 20°, m. A muscle whose ends do not let it take 20° is an input error
+/// ([`SimError::Muscle`]) that says which angles it can take and what limits them.
 pub fn default_deflated_length(m: &Muscle) -> Result<f64, SimError> {
-    Ok(geometry::frustum_shape(m, crate::model::muscle::THETA_O)?.length_m)
+    let (lo, hi) = geometry::frustum_angle_range(m).map_err(|_| SimError::Muscle {
+        reason: dynamics::shape_diagnosis(m),
+    })?;
+    match geometry::frustum_shape(m, THETA_O) {
+        Ok(s) => Ok(s.length_m),
+        Err(_) => {
+            let (l_min, l_max) = geometry::frustum_length_range(m)?;
+            Err(SimError::Muscle {
+                reason: format!(
+                    "it cannot take the braid angle as made (20°), at which the default deflated length is measured: it takes {:.2}°…{:.2}° only (lengths {}…{}); give the deflated length within that range",
+                    lo.to_degrees(),
+                    hi.to_degrees(),
+                    crate::units::format_si(l_min, crate::units::Dimension::Length),
+                    crate::units::format_si(l_max, crate::units::Dimension::Length)
+                ),
+            })
+        }
+    }
 }
 
 fn timeseries_csv(r: &SimResult) -> String {
@@ -230,11 +398,16 @@ pub fn run(req: &SimRequest) -> Result<Vec<(String, Vec<u8>)>, SimError> {
         "energy": {
             "input_j": r(e.input_j, 3),
             "stored_j": r(e.stored_j, 3),
-            "potential_j": r(e.potential_j, 3),
-            "friction_j": r(e.friction_j, 3),
+            "potential_j": r(e.potential_j, 6),
+            "friction_j": r(e.friction_j, 6),
+            "mechanical_work_j": r(e.mechanical_work_j, 6),
+            "kinetic_j": r(e.kinetic_j, 6),
+            "impact_j": r(e.impact_j, 6),
             "lost_j": r(e.lost_j, 3),
             "lost_pct": r(e.lost_pct, 2),
         },
+        "sample_interval_s": cfg.sample_interval_s,
+        "max_samples": dynamics::MAX_SAMPLES,
         "steps": res.steps,
     });
     let mut files = vec![
@@ -254,7 +427,10 @@ pub fn run(req: &SimRequest) -> Result<Vec<(String, Vec<u8>)>, SimError> {
     Ok(files)
 }
 
-/// Build the dynamics settings from SI inputs.
+/// Build the dynamics settings from SI inputs. The sample interval is
+/// [`dynamics::default_sample_interval`] of the schedule (0.01 s up to about 200 s, coarser
+/// beyond, so that at most [`dynamics::MAX_SAMPLES`] rows are written) and the step budget
+/// [`dynamics::MAX_STEPS`]; set the fields afterwards to change them.
 #[allow(clippy::too_many_arguments)]
 pub fn config(
     supply_gauge_pa: f64,
@@ -267,6 +443,7 @@ pub fn config(
     deflated_length_m: f64,
     friction_sharpness: Option<f64>,
 ) -> SimConfig {
+    let total_s: f64 = schedule.iter().map(|p| p.duration_s).sum();
     SimConfig {
         supply: AbsolutePressure(supply_gauge_pa + ATMOSPHERE_PA),
         mass_kg,
@@ -277,7 +454,8 @@ pub fn config(
         temperature_k: 293.15,
         friction_sharpness,
         deflated_length_m,
-        sample_interval_s: 0.01,
+        sample_interval_s: dynamics::default_sample_interval(total_s),
+        max_steps: dynamics::MAX_STEPS,
     }
 }
 

@@ -91,18 +91,58 @@ fn mass_and_energy_are_accounted_for() {
         },
     ];
     let r = simulate(&m, &cfg).unwrap();
-    // Integrated flows equal the change of gas mass (to solver tolerance).
-    let rel = (r.gas_mass_change_kg - r.net_flow_kg).abs() / r.air_used_kg;
-    assert!(rel < 1e-6, "{rel}");
     // After exhausting, most of the air is gone and the muscle is back near its deflated length.
     let last = r.samples.last().unwrap();
     assert!(last.pressure_pa < 1e3, "{}", last.pressure_pa);
     assert!(last.contraction_m < 1e-6, "{}", last.contraction_m);
     let e = r.energy;
-    assert!((e.input_j - e.stored_j - e.potential_j - e.lost_j).abs() < 1e-9);
+    // Each term below is computed on its own: the work of the lossless force and the friction
+    // work as integrated states, the kinetic and potential energy in closed form at the end of
+    // inflation, the stop losses when they happen. Their balance is not a definition.
+    let balance = e.kinetic_j + e.potential_j + e.friction_j + e.impact_j;
     assert!(
-        e.input_j > e.stored_j && e.stored_j > 0.0 && e.potential_j > 0.0 && e.friction_j > 0.0
+        (e.mechanical_work_j - balance).abs() < 1e-6 * e.mechanical_work_j,
+        "work {} vs kinetic + potential + friction + stops {balance}",
+        e.mechanical_work_j
     );
+    assert!(e.friction_j > 0.0 && e.impact_j >= 0.0 && e.kinetic_j >= 0.0);
+    // The end of inflation is the first sample of the hold phase.
+    let end = r.samples.iter().find(|s| s.phase == 1).unwrap();
+    // Potential energy: the weight times the contraction there.
+    let pot = 4.6 * 9.806_65 * end.contraction_m;
+    assert!(
+        (e.potential_j - pot).abs() < 1e-9 * pot,
+        "{} vs {pot}",
+        e.potential_j
+    );
+    // Stored exergy: its closed form P V ln(P/P_atm) − (P − P_atm) V at that state.
+    let theta = bpm_design::model::geometry::frustum_angle_at_length(&m, end.length_m).unwrap();
+    let v = bpm_design::model::geometry::frustum_shape(&m, theta)
+        .unwrap()
+        .gas_volume_m3;
+    let p = end.pressure_pa + ATMOSPHERE_PA;
+    let stored = p * v * (p / ATMOSPHERE_PA).ln() - (p - ATMOSPHERE_PA) * v;
+    assert!(
+        (e.stored_j - stored).abs() < 1e-6 * stored,
+        "{} vs {stored}",
+        e.stored_j
+    );
+    // Friction work: the sliding friction force times the sliding distance, read off the samples
+    // (trapezoids over 0.01 s), against the integrated state.
+    let inflation: Vec<_> = r.samples.iter().take_while(|s| s.phase == 0).collect();
+    let from_samples: f64 = inflation
+        .windows(2)
+        .map(|w| {
+            0.5 * (w[0].dynamic_friction_n + w[1].dynamic_friction_n)
+                * (w[1].contraction_m - w[0].contraction_m).abs()
+        })
+        .sum();
+    assert!(
+        (e.friction_j - from_samples).abs() < 0.02 * e.friction_j,
+        "friction work {} vs {from_samples} from the samples",
+        e.friction_j
+    );
+    assert!(e.input_j > e.stored_j + e.potential_j && e.stored_j > 0.0);
     // Losses of the same order as the thesis's Table A-3 (15–41 %).
     assert!(e.lost_pct > 10.0 && e.lost_pct < 70.0, "{}", e.lost_pct);
 }
@@ -129,6 +169,14 @@ fn isothermal_gas_keeps_pv_equal_mrt() {
     let pv = (s.pressure_pa + ATMOSPHERE_PA) * v;
     let mrt = (m0 + r.gas_mass_change_kg) * R_AIR * 293.15;
     assert!((pv - mrt).abs() / pv < 1e-5, "{pv} vs {mrt}");
+    // The integrated net inflow against the same closed form: the pressure and the flows are
+    // integrated apart, so this can fail.
+    let inflow = pv / (R_AIR * 293.15) - m0;
+    assert!(
+        (r.net_flow_kg - inflow).abs() < 1e-5 * inflow,
+        "{} vs {inflow}",
+        r.net_flow_kg
+    );
 }
 
 #[test]
@@ -150,6 +198,7 @@ fn tank_test_matches_the_constant_volume_solution() {
         friction_sharpness: None,
         deflated_length_m: 0.3,
         sample_interval_s: 0.01,
+        max_steps: bpm_design::model::dynamics::MAX_STEPS,
     };
     let s = tank(v, &cfg).unwrap();
     let rate = R_AIR * 293.15 * flow_constant() * cfg.supply.pa() * cfg.inlet_area_m2

@@ -38,9 +38,14 @@ pub struct SimulateArgs {
     /// Valve schedule, e.g. "inflate:5s,hold:2s,exhaust:3s" (default: inflate for --duration).
     #[arg(long, value_name = "PHASES")]
     pub schedule: Option<String>,
-    /// Duration when no schedule is given.
+    /// Duration when no schedule is given (at most 1e6 s in all).
     #[arg(long, value_name = "TIME", default_value = "10 s")]
     pub duration: String,
+    /// Interval between the rows of the time series (default: 0.01 s, or the finest of
+    /// 0.02, 0.05, 0.1, 0.2, 0.5, 1 … s that keeps the run within 20000 rows). Peak velocity and
+    /// rise time are read on a 0.01 s grid whatever the interval.
+    #[arg(long, value_name = "TIME")]
+    pub sample_interval: Option<String>,
     /// Polytropic index of the gas, 1 (isothermal) to 1.4 (adiabatic).
     #[arg(long, value_name = "N", default_value_t = 1.3)]
     pub ng: f64,
@@ -112,15 +117,10 @@ pub(super) fn simulate(args: SimulateArgs, ctx: Ctx) -> Result<(), CliError> {
         None => None,
     };
     let (muscle, source) = match (&args.prototype, &args.muscle) {
-        (Some(code), _) => {
-            let (n, d_o, e, b) = sim::parse_prototype(code)
-                .map_err(|e| input(anyhow::anyhow!("--prototype: {e}")))?;
-            (
-                crate::model::Muscle::doumit_pet(n, d_o, e, b)
-                    .map_err(|e| input(anyhow::anyhow!("--prototype {code}: {e}")))?,
-                code.clone(),
-            )
-        }
+        (Some(code), _) => (
+            sim::prototype_muscle(code).map_err(|e| input(anyhow::anyhow!("--prototype: {e}")))?,
+            code.clone(),
+        ),
         (None, Some(path)) => (
             crate::muscle_file::load(path).map_err(input)?,
             path.display().to_string(),
@@ -133,16 +133,21 @@ pub(super) fn simulate(args: SimulateArgs, ctx: Ctx) -> Result<(), CliError> {
     };
     let deflated = match &args.deflated_length {
         Some(l) => quantity("deflated-length", l, Dimension::Length)?,
-        None => sim::default_deflated_length(&muscle).map_err(|e| CliError::Internal(e.into()))?,
+        None if args.tank.is_some() => sim::default_deflated_length(&muscle).unwrap_or(0.0),
+        None => sim::default_deflated_length(&muscle).map_err(|e| sim_error(e, &args))?,
     };
     let basis = match args.area_basis {
         AreaBasisArg::Absolute => AreaBasis::Absolute,
         AreaBasisArg::Gauge => AreaBasis::Gauge,
     };
+    let mut config = sim::config(
+        supply, mass, inlet, exhaust, basis, schedule, args.ng, deflated, sharpness,
+    );
+    if let Some(dt) = &args.sample_interval {
+        config.sample_interval_s = quantity("sample-interval", dt, Dimension::Time)?;
+    }
     let req = sim::SimRequest {
-        config: sim::config(
-            supply, mass, inlet, exhaust, basis, schedule, args.ng, deflated, sharpness,
-        ),
+        config,
         muscle,
         source,
         given_inlet_area_m2: inlet,
@@ -153,10 +158,7 @@ pub(super) fn simulate(args: SimulateArgs, ctx: Ctx) -> Result<(), CliError> {
             .map(|v| quantity("tank", v, Dimension::Volume))
             .transpose()?,
     };
-    let files = sim::run(&req).map_err(|e| match e {
-        crate::model::dynamics::SimError::Model(m) => CliError::Internal(m.into()),
-        other => input(other),
-    })?;
+    let files = sim::run(&req).map_err(|e| sim_error(e, &args))?;
     let files: Vec<(String, Vec<u8>)> = files;
     let mut inputs = Vec::new();
     if let Some(m) = &args.muscle {
@@ -176,4 +178,46 @@ pub(super) fn simulate(args: SimulateArgs, ctx: Ctx) -> Result<(), CliError> {
         PathBuf::from("bpm-out").join(format!("simulate-{name}").trim_end_matches('-'))
     });
     write_result(ctx, &out, &owner, &files, &inputs)
+}
+
+/// A simulation error as a CLI error: internal failures exit 1; input errors exit 2, prefixed
+/// with the flag that set what is out of range.
+fn sim_error(e: crate::model::dynamics::SimError, args: &SimulateArgs) -> CliError {
+    use crate::model::dynamics::{SimError as E, StiffCause};
+    let given = |flag: &str, value: &Option<String>| match value {
+        Some(v) => format!("--{flag} {v}"),
+        None => format!("--{flag} (default)"),
+    };
+    let schedule = || match &args.schedule {
+        Some(s) => format!("--schedule {s}"),
+        None => format!("--duration {}", args.duration),
+    };
+    let flag = match &e {
+        E::Model(_) => return CliError::Internal(e.into()),
+        E::Input(_) | E::CannotLift { .. } => return input(e),
+        E::TooManySamples { .. } => given("sample-interval", &args.sample_interval),
+        E::TooLong { .. } => schedule(),
+        E::DeflatedLength { .. } => match &args.deflated_length {
+            Some(l) => format!("--deflated-length {l}"),
+            None => {
+                "the default --deflated-length (the frustum length at the braid angle as made, 20°)"
+                    .into()
+            }
+        },
+        E::Muscle { .. } => match (&args.prototype, &args.muscle) {
+            (Some(code), _) => format!("--prototype {code}"),
+            (None, Some(path)) => format!("--muscle {}", path.display()),
+            (None, None) => "the muscle".into(),
+        },
+        E::StepBudget { cause, .. } => match cause {
+            StiffCause::InletValve => format!("--inlet-area {}", args.inlet_area),
+            StiffCause::ExhaustValve => match &args.exhaust_area {
+                Some(a) => format!("--exhaust-area {a}"),
+                None => format!("--exhaust-area (default: --inlet-area {})", args.inlet_area),
+            },
+            StiffCause::FrictionSharpness => given("friction-sharpness", &args.friction_sharpness),
+            StiffCause::Duration => schedule(),
+        },
+    };
+    input(anyhow::anyhow!("{flag}: {e}"))
 }

@@ -1,11 +1,17 @@
 //! An adaptive Dormand–Prince 5(4) integrator with error control.
 //!
-//! Why our own: the muscle model is a small stiff-free system (five states) integrated in short
-//! pieces between events (valve phase changes, stick/slip transitions, hard stops), with output at
-//! fixed sample times. Dormand–Prince 5(4) with the standard PI-free step controller is the
-//! classic choice for such non-stiff problems (it is MATLAB's ode45, which the thesis used through
-//! Simulink); writing it takes fifty lines and keeps the step, the tolerance and the event
-//! handling in our hands, with no allocation per step.
+//! Why our own: the muscle model is a small system (ten states, six of them running totals)
+//! integrated in short pieces between events (valve phase changes, stick/slip transitions, hard
+//! stops), with output at fixed sample times. Dormand–Prince 5(4) with the standard PI-free step
+//! controller is the classic choice for non-stiff problems (it is MATLAB's ode45, which the thesis
+//! used through Simulink); writing it takes fifty lines and keeps the step, the tolerance and the
+//! event handling in our hands, with no allocation per step.
+//!
+//! The one stiff part of the model, the pressure behind an open valve once it has caught up with
+//! the far side (the orifice law's slope is infinite at equal pressures) or behind a very large
+//! valve, is not integrated here: [`dynamics`](super::dynamics) switches it to a held pressure
+//! (see its module notes), so that the explicit steps stay sized by the motion. Callers bound the
+//! work by counting steps: [`integrate`] reports how many it took and stops when `accept` says so.
 
 /// Tolerances and step limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -109,8 +115,10 @@ pub fn dp_step<const N: usize, F: FnMut(f64, &[f64; N]) -> [f64; N]>(
 }
 
 /// Integrate from `t0` to `t1` with adaptive steps, calling `accept(t, &y)` after each accepted
-/// step; `accept` may return `false` to stop early (an event). `h` is the initial step guess and is
-/// updated to the last step size. Returns the final (t, y) and the number of accepted steps.
+/// step; `accept` may return `false` to stop early (an event, or a step budget spent). `h` is the
+/// initial step guess (s) and is updated to the last step size. Returns the final (t, y) and the
+/// number of accepted steps. It also stops, short of `t1`, when the step would fall below
+/// 10⁻¹⁴ s: a caller must compare the returned t with `t1`.
 pub fn integrate<const N: usize, F, G>(
     mut f: F,
     t0: f64,
