@@ -1,0 +1,136 @@
+//! The README's figures come from commands a reader can run (issue 9 #15): this test runs those
+//! commands and checks that the figures printed in README.md are what they give today, so a
+//! change of the physics that moves a figure fails here until the README says the new one.
+
+mod common;
+
+use common::{TempDir, bpm};
+use serde_json::Value;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn readme() -> String {
+    std::fs::read_to_string(format!("{ROOT}/README.md")).unwrap()
+}
+
+fn validate() -> Value {
+    let out = bpm()
+        .args(["validate", "--format", "json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn validate_summary_table_matches_bpm_validate() {
+    let v = validate();
+    let text = readme();
+    for (id, label) in [
+        ("chou-hannaford", "`chou-hannaford` (2-14)"),
+        ("tsagarakis-caldwell", "`tsagarakis-caldwell` (2-20/21)"),
+        ("tondu-lopez", "`tondu-lopez` (2-25, k from the 48° limit)"),
+        ("force-based", "`force-based` (5-2…5-27)"),
+    ] {
+        let s = &v["summary"][id];
+        let f = |k: &str| s[k].as_f64().unwrap();
+        let better = s["isometric_better_than_chou_hannaford_pct"]
+            .as_f64()
+            .map_or("–".to_string(), |b| {
+                if id == "tsagarakis-caldwell" {
+                    format!("{b:.0} % of rows")
+                } else {
+                    format!("{b:.0} %")
+                }
+            });
+        let row = format!(
+            "| {label} | {:.1} % | {:.1} % | {better} | {:.2} cm |",
+            f("isometric_mape_pct"),
+            f("isometric_range_pct"),
+            f("concentric_mae_cm")
+        );
+        assert!(text.contains(&row), "README lacks the row\n{row}");
+    }
+}
+
+#[test]
+fn per_prototype_table_matches_bpm_validate() {
+    let v = validate();
+    let text = readme();
+    for p in v["per_prototype"]["force-based"].as_array().unwrap() {
+        let key = p["prototype"].as_str().unwrap();
+        let Some(rms) = p["force_rms_n"].as_f64() else {
+            continue;
+        };
+        let short = key.trim_end_matches("_B2");
+        let row = format!(
+            "| {short} | {rms:.1} N | {:.1} % | {:.1} → {:.1} N |",
+            p["force_rms_pct_of_max"].as_f64().unwrap(),
+            p["thesis_ramp_rms_n"].as_f64().unwrap(),
+            p["thesis_end_point_rms_n"].as_f64().unwrap()
+        );
+        assert!(text.contains(&row), "README lacks\n{row}");
+    }
+}
+
+#[test]
+fn design_line_and_thesis_examples_match_bpm_design() {
+    let dir = TempDir::new("readme-design");
+    let out = bpm()
+        .current_dir(&dir.0)
+        .args(["design", "--quiet"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let line = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        readme().contains(line.trim_end()),
+        "README lacks the line bpm design prints:\n{line}"
+    );
+}
+
+#[test]
+fn fig_3_8_velocities_match_bpm_simulate() {
+    let dir = TempDir::new("readme-sim");
+    let text = readme();
+    for (supply, basis, cell) in [
+        ("207kPa", "gauge", 1),
+        ("207kPa", "absolute", 2),
+        ("138kPa", "gauge", 1),
+        ("138kPa", "absolute", 2),
+    ] {
+        let out = dir.0.join(format!("{supply}-{basis}"));
+        bpm()
+            .args([
+                "simulate",
+                "--quiet",
+                "--prototype",
+                "n2_D1.9_E1.3_B2.0",
+                "--supply",
+                supply,
+                "--mass",
+                "4.6kg",
+                "--inlet-area",
+                "0.00258cm2",
+                "--area-basis",
+                basis,
+                "--deflated-length",
+                "32.3cm",
+                "--out",
+            ])
+            .arg(&out)
+            .assert()
+            .success();
+        let s: Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        let v = s["peak_velocity_cm_per_s"].as_f64().unwrap();
+        let kpa = supply.trim_end_matches("kPa");
+        let row = text
+            .lines()
+            .find(|l| l.starts_with(&format!("| {kpa} kPa | ")))
+            .unwrap_or_else(|| panic!("no Fig. 3-8 row for {kpa} kPa"));
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        assert_eq!(cells[2 + cell], format!("{v:.2} cm/s"), "{row}");
+    }
+}
