@@ -95,16 +95,7 @@ pub(super) fn calibrate(args: CalibrateArgs, ctx: Ctx) -> Result<(), CliError> {
     if let Some(r) = &args.residuals {
         files.push((r.clone(), c.residuals_csv().into_bytes()));
     }
-    let mut inputs = vec![crate::output::Input {
-        path: &args.data,
-        flag: "--data",
-    }];
-    if let Some(m) = &args.muscle {
-        inputs.push(crate::output::Input {
-            path: m,
-            flag: "--muscle",
-        });
-    }
+    let inputs = data_and_muscle(&args.data, args.muscle.as_deref());
     write_files(ctx, &files, &inputs)?;
     let text = match args.format {
         ReportFormatArg::Text => c.report(),
@@ -113,6 +104,24 @@ pub(super) fn calibrate(args: CalibrateArgs, ctx: Ctx) -> Result<(), CliError> {
         }
     };
     write_stdout(&text)
+}
+
+/// The inputs no output may replace: the data and the starting muscle.
+fn data_and_muscle<'a>(
+    data: &'a std::path::Path,
+    muscle: Option<&'a std::path::Path>,
+) -> Vec<crate::output::Input<'a>> {
+    let mut inputs = vec![crate::output::Input {
+        path: data,
+        flag: "--data",
+    }];
+    if let Some(m) = muscle {
+        inputs.push(crate::output::Input {
+            path: m,
+            flag: "--muscle",
+        });
+    }
+    inputs
 }
 
 pub(super) fn predict(args: PredictArgs, ctx: Ctx) -> Result<(), CliError> {
@@ -131,16 +140,7 @@ pub(super) fn predict(args: PredictArgs, ctx: Ctx) -> Result<(), CliError> {
         &text,
     )
     .map_err(calibrate_error)?;
-    let mut inputs = vec![crate::output::Input {
-        path: &args.data,
-        flag: "--data",
-    }];
-    if let Some(m) = &args.muscle {
-        inputs.push(crate::output::Input {
-            path: m,
-            flag: "--muscle",
-        });
-    }
+    let inputs = data_and_muscle(&args.data, args.muscle.as_deref());
     match &args.out {
         Some(path) => write_files(ctx, &[(path.clone(), out.into_bytes())], &inputs),
         None => write_stdout(&out),
