@@ -6,11 +6,16 @@
 //! bladder-to-braid diameter ratio B / D_o, and the same end geometry relative to the braid. The
 //! braid follows from the definitions of thesis 4.1: L_y = π n D_o / sin θ_o (4-1, 4-2).
 //!
-//! - **Coverage N·w.** For the `doumit-pet` family it follows the PET braid law through the two
-//!   measured braids of Table 4-2 ([`pet_band_cover_m`]), so the jamming angles vary smoothly
-//!   with D_o. For a family from a muscle file (a calibrated or commercial muscle, one braid), the
-//!   template's coverage per unit fibre length, N·w / (L_y / n), carries over, which keeps its
-//!   jamming angles (4-10).
+//! - **Coverage N·w.** The template's coverage per unit fibre length per turn, N·w / (L_y / n),
+//!   carries over, which keeps its jamming angles (4-10) at every diameter: the family is one
+//!   braid construction scaled, its band count growing with its circumference. For the
+//!   `doumit-pet` family the template is the D1.9 braid (12°). The prototype preset
+//!   [`Muscle::doumit_pet`] instead follows the PET braid law through the two measured braids
+//!   ([`pet_band_cover_m`](super::muscle::pet_band_cover_m)), which reproduces the D0.9 braid's
+//!   13.5° as well; a family keeps one coverage so that its geometry in braid angles is the same
+//!   at every D_o (every length of the frustum model, L_y, D_90, d and L_z, is then proportional
+//!   to D_o at a given n and d/D_o), which the sweep relies on to find a braid family's
+//!   reachable angles once.
 //! - **End cones.** The cone generator L_z keeps the template's ratio to the shortest generator
 //!   that reaches every reachable diameter, L_z / max(D_max − d, d − D_min)/2. For the preset that
 //!   ratio is exactly 1; for a muscle whose cone was calibrated (`bpm calibrate --fit cone`) the
@@ -18,18 +23,9 @@
 //!   `validate --muscle` and `design --muscle` as in `predict` (for its own n, D_o and d the
 //!   family gives back the template itself).
 
-use super::muscle::{THETA_O, default_cone_generator, pet_band_cover_m};
+use super::muscle::{THETA_O, default_cone_generator};
 use super::{ModelError, Muscle};
 use serde::{Deserialize, Serialize};
-
-/// How a family's braids are covered with bands.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-enum Coverage {
-    /// The PET braid law of the thesis braids (N·w as a function of D_o).
-    PetLaw,
-    /// A fixed coverage per unit fibre length per turn, N·w / (L_y / n), dimensionless.
-    PerTurn(f64),
-}
 
 /// The braid and bladder family a sweep builds its candidates from (see the module doc). It is
 /// stored whole in a shard's state, so a merge builds exactly the muscles the shards built.
@@ -38,7 +34,8 @@ pub struct MuscleFamily {
     /// Where it came from ("doumit-pet" or a file).
     pub source: String,
     template: Muscle,
-    coverage: Coverage,
+    /// N·w / (L_y / n) of the template, dimensionless.
+    coverage: f64,
     /// L_z of the template over its shortest reaching generator, dimensionless.
     cone_ratio: f64,
 }
@@ -47,12 +44,7 @@ impl MuscleFamily {
     /// The thesis PET braid with a bladder that matches the braid (B = D_o, thesis 3.3.5).
     pub fn doumit_pet() -> MuscleFamily {
         let template = Muscle::doumit_pet(1.0, 0.019, 0.013, 0.019).expect("preset is valid");
-        MuscleFamily {
-            source: "doumit-pet".into(),
-            template,
-            coverage: Coverage::PetLaw,
-            cone_ratio: 1.0,
-        }
+        MuscleFamily::from_muscle("doumit-pet".into(), template)
     }
 
     /// A family from any muscle description. Its cone ratio is measured against the shortest
@@ -60,7 +52,7 @@ impl MuscleFamily {
     /// ratio 1.
     pub fn from_muscle(source: String, template: Muscle) -> MuscleFamily {
         let b = &template.braid;
-        let coverage = Coverage::PerTurn(b.band_count * b.band_width_m / b.fibre_per_turn_m());
+        let coverage = b.band_count * b.band_width_m / b.fibre_per_turn_m();
         let cone_ratio = default_cone_generator(b, template.end_diameter_m)
             .map_or(1.0, |lz| template.cone_generator_m / lz);
         MuscleFamily {
@@ -83,10 +75,7 @@ impl MuscleFamily {
         let mut braid = t.braid.clone();
         braid.turns = turns;
         braid.fibre_length_m = std::f64::consts::PI * turns * d_o_m / THETA_O.sin();
-        braid.band_count = match self.coverage {
-            Coverage::PetLaw => pet_band_cover_m(d_o_m),
-            Coverage::PerTurn(c) => c * braid.fibre_per_turn_m(),
-        } / braid.band_width_m;
+        braid.band_count = self.coverage * braid.fibre_per_turn_m() / braid.band_width_m;
         let mut bladder = t.bladder.clone();
         bladder.diameter_m = d_o_m * t.bladder.diameter_m / t.braid.original_diameter_m();
         bladder.length_m = braid.original_length_m();
@@ -101,29 +90,36 @@ mod tests {
     use approx::assert_relative_eq;
 
     #[test]
-    fn the_pet_family_reproduces_both_measured_braids_and_is_smooth() {
+    fn the_pet_family_keeps_the_d19_braid_at_every_diameter() {
         let f = MuscleFamily::doumit_pet();
-        for (d_o, deg) in [(0.019, 12.0), (0.009, 13.5)] {
+        for d_o in [0.005, 0.009, 0.019, 0.05] {
             let m = f.build(2.0, d_o, 0.6 * d_o).unwrap();
             let (js, _) = crate::model::geometry::jamming_angles(&m.braid).unwrap();
-            assert_relative_eq!(js.to_degrees(), deg, epsilon = 1e-9);
-            // The same as the prototype preset of that diameter.
-            let p = Muscle::doumit_pet(2.0, d_o, 0.6 * d_o, d_o).unwrap();
-            assert_relative_eq!(m.braid.band_count, p.braid.band_count, epsilon = 1e-9);
+            assert_relative_eq!(js.to_degrees(), 12.0, epsilon = 1e-9);
         }
-        // No jump across 0.8…1.0 cm: the angle falls monotonically with D_o in small steps.
+        // Its own template size is the preset itself.
+        let m = f.build(2.0, 0.019, 0.013).unwrap();
+        let p = Muscle::doumit_pet(2.0, 0.019, 0.013, 0.019).unwrap();
+        assert_eq!(m, p);
+    }
+
+    #[test]
+    fn the_pet_preset_is_smooth_across_the_measured_braids() {
+        for (d_o, deg) in [(0.019, 12.0), (0.009, 13.5)] {
+            let p = Muscle::doumit_pet(2.0, d_o, 0.6 * d_o, d_o).unwrap();
+            let (js, _) = crate::model::geometry::jamming_angles(&p.braid).unwrap();
+            assert_relative_eq!(js.to_degrees(), deg, epsilon = 1e-9);
+        }
+        // No jump across 0.75…1.25 cm: the angle falls monotonically with D_o in small steps.
         let js = |d: f64| {
-            let m = f.build(2.0, d, 0.6 * d).unwrap();
-            crate::model::geometry::jamming_angles(&m.braid).unwrap().0
+            let p = Muscle::doumit_pet(2.0, d, 0.6 * d, d).unwrap();
+            crate::model::geometry::jamming_angles(&p.braid).unwrap().0
         };
         let mut prev = js(0.0075);
         for i in 1..=50 {
             let d = 0.0075 + i as f64 * 1e-4;
             let x = js(d);
-            assert!(
-                x < prev && prev - x < 0.01f64.to_radians() * 10.0,
-                "{d}: {prev} → {x}"
-            );
+            assert!(x < prev && prev - x < 0.1f64.to_radians(), "{d}: {prev} → {x}");
             prev = x;
         }
     }
