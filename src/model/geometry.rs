@@ -131,9 +131,242 @@ fn frustum(h: f64, dh: f64, big_r: f64, dbig_r: f64, r: f64) -> (f64, f64) {
     (v, dv)
 }
 
+/// The constants of the frustum-end model for one muscle: D_90, d, L_z, L_y, the wall t_f + 2 t_b
+/// and the end braid angle θ_e (sin θ_e = d / D_90). Every evaluation of the model in this file
+/// goes through [`Frustum::shape`] (or its length part, [`Frustum::length`], which computes the
+/// same expressions and stops after L and dL/dθ), so one muscle's many angles share these
+/// constants and a change of the equations applies to every caller at once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frustum {
+    d90: f64,
+    d: f64,
+    lz: f64,
+    ly: f64,
+    wall: f64,
+    theta_e: f64,
+}
+
+/// The length part of the frustum model at one angle (4-3…4-5 with the pantograph cones): what
+/// the inverse problem and the reachable range need, before volumes and areas.
+#[derive(Clone, Copy, Debug)]
+struct Core {
+    diameter: f64,
+    ddiameter: f64,
+    sin_beta: f64,
+    cone_fibre: f64,
+    middle: f64,
+    dmiddle: f64,
+    cone_len: f64,
+    dcone_len: f64,
+    length: f64,
+    dlength: f64,
+}
+
+impl Frustum {
+    /// The model constants of muscle `m`.
+    pub fn new(m: &Muscle) -> Frustum {
+        let d90 = m.braid.d90_m();
+        let d = m.end_diameter_m;
+        Frustum {
+            d90,
+            d,
+            lz: m.cone_generator_m,
+            ly: m.braid.fibre_length_m,
+            wall: m.braid.thickness_m + 2.0 * m.bladder.thickness_m,
+            // NaN when d > D_90; `core` then refuses every angle.
+            theta_e: (d / d90).asin(),
+        }
+    }
+
+    /// L(θ) and dL/dθ (4-5): L = L_m + 2 L_L with L_m = (L_y − 2 ℓ_c) cos θ, ℓ_c = L_z (θ − θ_e) /
+    /// (sin θ − sin θ_e), L_L = L_z cos β, sin β = (D − d) / (2 L_z), D = D_90 sin θ. `None` where
+    /// the shape does not exist (|sin β| > 1, no fibre left for the middle, θ outside (0, 90°)).
+    #[inline]
+    fn core(&self, theta: f64) -> Option<Core> {
+        let (d90, d, lz) = (self.d90, self.d, self.lz);
+        if !(theta.is_finite() && theta > 0.0 && theta < FRAC_PI_2) || d >= d90 {
+            return None;
+        }
+        let (sin_t, cos_t) = theta.sin_cos();
+        let diameter = d90 * sin_t;
+        let ddiameter = d90 * cos_t;
+        let sin_beta = (diameter - d) / (2.0 * lz);
+        if sin_beta.abs() > 1.0 {
+            return None;
+        }
+        let cos_beta = (1.0 - sin_beta * sin_beta).sqrt();
+        let (g, dg) = cone_ratio(theta, self.theta_e);
+        let cone_fibre = lz * g;
+        let middle_fibre = self.ly - 2.0 * cone_fibre;
+        if middle_fibre < 0.0 {
+            return None;
+        }
+        let middle = middle_fibre * cos_t;
+        let dmiddle = -2.0 * lz * dg * cos_t - middle_fibre * sin_t;
+        let cone_len = lz * cos_beta;
+        // d(L_L)/dθ = −L_z sin β β' with cos β β' = D'/(2 L_z); singular when the cone lies flat.
+        let dcone_len = if cos_beta > 0.0 {
+            -sin_beta * ddiameter / (2.0 * cos_beta)
+        } else {
+            f64::NEG_INFINITY
+        };
+        Some(Core {
+            diameter,
+            ddiameter,
+            sin_beta,
+            cone_fibre,
+            middle,
+            dmiddle,
+            cone_len,
+            dcone_len,
+            length: middle + 2.0 * cone_len,
+            dlength: dmiddle + 2.0 * dcone_len,
+        })
+    }
+
+    /// (L, dL/dθ) at middle braid angle `theta`, m and m/rad: the same numbers as
+    /// [`Frustum::shape`]'s `length_m` and `dlength_dtheta`, without volumes and areas.
+    #[inline]
+    pub fn length(&self, theta: f64) -> Option<(f64, f64)> {
+        self.core(theta).map(|c| (c.length, c.dlength))
+    }
+
+    /// The full shape at middle braid angle `theta` (volumes and area from Table 4-1).
+    #[inline]
+    pub fn shape(&self, theta: f64) -> Option<Shape> {
+        use std::f64::consts::PI;
+        let c = self.core(theta)?;
+        let (d, diameter, ddiameter, middle) = (self.d, c.diameter, c.ddiameter, c.middle);
+        let (big_r, r) = (diameter / 2.0, d / 2.0);
+        let (vc, _) = frustum(c.cone_len, c.dcone_len, big_r, ddiameter / 2.0, r);
+        let volume = PI * diameter * diameter / 4.0 * middle + 2.0 * vc;
+        let area = PI * diameter * middle + 2.0 * PI * (big_r + r) * self.lz;
+        let wall = self.wall;
+        let di = (diameter - wall).max(0.0);
+        let ri = ((d - wall) / 2.0).max(0.0);
+        let (vci, dvci) = frustum(c.cone_len, c.dcone_len, di / 2.0, ddiameter / 2.0, ri);
+        let gas = PI * di * di / 4.0 * middle + 2.0 * vci;
+        let dgas = PI / 4.0 * (2.0 * di * ddiameter * middle + di * di * c.dmiddle) + 2.0 * dvci;
+        Some(Shape {
+            theta,
+            theta_end: self.theta_e,
+            beta: c.sin_beta.asin(),
+            diameter_m: diameter,
+            length_m: c.length,
+            middle_length_m: middle,
+            cone_length_m: c.cone_len,
+            cone_fibre_m: c.cone_fibre,
+            volume_m3: volume,
+            gas_volume_m3: gas,
+            area_m2: area,
+            dlength_dtheta: c.dlength,
+            dgas_volume_dtheta: dgas,
+        })
+    }
+
+    /// Can the muscle be at `theta` with a finite, negative dL/dθ? (the test behind
+    /// [`frustum_angle_range`])
+    #[inline]
+    pub fn admissible(&self, theta: f64) -> bool {
+        self.core(theta)
+            .is_some_and(|c| c.dlength.is_finite() && c.dlength < 0.0)
+    }
+
+    /// The reachable range of middle braid angles inside the jamming angles `(js, jc)`: the first
+    /// run of admissible angles on a scan of 96 steps, its edges refined by bisection to the last
+    /// admissible float. `None` when no scanned angle is admissible.
+    pub fn angle_range(&self, (js, jc): (f64, f64)) -> Option<(f64, f64)> {
+        const SCAN: usize = 96;
+        let ok = |t: f64| self.admissible(t);
+        let grid = |i: usize| js + (jc - js) * i as f64 / SCAN as f64;
+        let first = (0..=SCAN).find(|&i| ok(grid(i)))?;
+        let last = (first..=SCAN)
+            .take_while(|&i| ok(grid(i)))
+            .last()
+            .unwrap_or(first);
+        // Bisection on admissibility. Once `good` and `bad` are neighbouring floats the midpoint is
+        // one of them and nothing changes any more, so the loop stops there (same result as running
+        // all 60 halvings).
+        let refine = |mut good: f64, mut bad: f64| {
+            for _ in 0..60 {
+                let mid = 0.5 * (good + bad);
+                if mid == good || mid == bad {
+                    break;
+                }
+                if ok(mid) {
+                    good = mid;
+                } else {
+                    bad = mid;
+                }
+            }
+            good
+        };
+        let lo = if first == 0 {
+            js
+        } else {
+            refine(grid(first), grid(first - 1))
+        };
+        let hi = if last == SCAN {
+            jc
+        } else {
+            refine(grid(last), grid(last + 1))
+        };
+        Some((lo, hi))
+    }
+
+    /// The middle braid angle at which L(θ) = `target`, by Newton's method with the analytic
+    /// dL/dθ of (4-5), safeguarded on the bracket [`a`, `b`] (L(a) > target > L(b); L decreases
+    /// over the reachable range): a step that leaves the bracket, or lands where the model has no
+    /// shape, is replaced by bisection. It starts from `guess` and returns once a Newton step is
+    /// below 10⁻⁹ rad, taking that step: convergence is quadratic, so the angle returned is within
+    /// about 10⁻¹⁶ rad (times |L''/L'|) of the root, well inside the 10⁻¹³ rad of the bracketing
+    /// solver ([`frustum_angle_at_length_within`]). `None` if it has not converged in 100 steps.
+    pub fn angle_at_length(&self, target: f64, mut a: f64, mut b: f64, guess: f64) -> Option<f64> {
+        if !(a < b && target.is_finite()) {
+            return None;
+        }
+        let mut t = if guess > a && guess < b {
+            guess
+        } else {
+            0.5 * (a + b)
+        };
+        for _ in 0..100 {
+            let Some((l, dl)) = self.length(t).filter(|(l, _)| l.is_finite()) else {
+                // No shape here: the bracket's reachable part lies below.
+                b = t;
+                t = 0.5 * (a + b);
+                continue;
+            };
+            let f = l - target;
+            if f > 0.0 {
+                a = t;
+            } else if f < 0.0 {
+                b = t;
+            } else {
+                return Some(t);
+            }
+            let step = -f / dl;
+            let next = t + step;
+            if step.is_finite() && next > a && next < b {
+                if step.abs() < 1e-9 {
+                    return Some(next);
+                }
+                t = next;
+            } else {
+                let mid = 0.5 * (a + b);
+                if mid == a || mid == b {
+                    return Some(t);
+                }
+                t = mid;
+            }
+        }
+        None
+    }
+}
+
 /// The frustum-end shape at middle braid angle `theta`.
 pub fn frustum_shape(m: &Muscle, theta: f64) -> Result<Shape, ModelError> {
-    let shape = frustum_shape_unchecked(m, theta);
+    let shape = Frustum::new(m).shape(theta);
     match shape {
         Some(s) => Ok(s),
         None => {
@@ -147,115 +380,20 @@ pub fn frustum_shape(m: &Muscle, theta: f64) -> Result<Shape, ModelError> {
     }
 }
 
-fn frustum_shape_unchecked(m: &Muscle, theta: f64) -> Option<Shape> {
-    use std::f64::consts::PI;
-    let b = &m.braid;
-    let d90 = b.d90_m();
-    let d = m.end_diameter_m;
-    let lz = m.cone_generator_m;
-    if !(theta.is_finite() && theta > 0.0 && theta < FRAC_PI_2) || d >= d90 {
-        return None;
-    }
-    let (sin_t, cos_t) = theta.sin_cos();
-    let theta_e = (d / d90).asin();
-    let diameter = d90 * sin_t;
-    let ddiameter = d90 * cos_t;
-    let sin_beta = (diameter - d) / (2.0 * lz);
-    if sin_beta.abs() > 1.0 {
-        return None;
-    }
-    let cos_beta = (1.0 - sin_beta * sin_beta).sqrt();
-    let (g, dg) = cone_ratio(theta, theta_e);
-    let cone_fibre = lz * g;
-    let middle_fibre = b.fibre_length_m - 2.0 * cone_fibre;
-    if middle_fibre < 0.0 {
-        return None;
-    }
-    let middle = middle_fibre * cos_t;
-    let dmiddle = -2.0 * lz * dg * cos_t - middle_fibre * sin_t;
-    let cone_len = lz * cos_beta;
-    // d(L_L)/dθ = −L_z sin β β' with cos β β' = D'/(2 L_z); singular when the cone lies flat.
-    let dcone_len = if cos_beta > 0.0 {
-        -sin_beta * ddiameter / (2.0 * cos_beta)
-    } else {
-        f64::NEG_INFINITY
-    };
-    let length = middle + 2.0 * cone_len;
-    let dlength = dmiddle + 2.0 * dcone_len;
-    let (big_r, r) = (diameter / 2.0, d / 2.0);
-    let (vc, _) = frustum(cone_len, dcone_len, big_r, ddiameter / 2.0, r);
-    let volume = PI * diameter * diameter / 4.0 * middle + 2.0 * vc;
-    let area = PI * diameter * middle + 2.0 * PI * (big_r + r) * lz;
-    let wall = b.thickness_m + 2.0 * m.bladder.thickness_m;
-    let di = (diameter - wall).max(0.0);
-    let ri = ((d - wall) / 2.0).max(0.0);
-    let (vci, dvci) = frustum(cone_len, dcone_len, di / 2.0, ddiameter / 2.0, ri);
-    let gas = PI * di * di / 4.0 * middle + 2.0 * vci;
-    let dgas = PI / 4.0 * (2.0 * di * ddiameter * middle + di * di * dmiddle) + 2.0 * dvci;
-    Some(Shape {
-        theta,
-        theta_end: theta_e,
-        beta: sin_beta.asin(),
-        diameter_m: diameter,
-        length_m: length,
-        middle_length_m: middle,
-        cone_length_m: cone_len,
-        cone_fibre_m: cone_fibre,
-        volume_m3: volume,
-        gas_volume_m3: gas,
-        area_m2: area,
-        dlength_dtheta: dlength,
-        dgas_volume_dtheta: dgas,
-    })
-}
-
 /// The range of middle braid angles [θ_lo, θ_hi] the frustum model can take: inside the jamming
-/// angles, with the cones able to span |D − d| and fibre left for the middle section.
+/// angles, with the cones able to span |D − d| and fibre left for the middle section, and L
+/// decreasing ([`Frustum::angle_range`]).
 pub fn frustum_angle_range(m: &Muscle) -> Result<(f64, f64), ModelError> {
-    let (js, jc) = jamming_angles(&m.braid)?;
-    let ok = |t: f64| {
-        frustum_shape_unchecked(m, t)
-            .is_some_and(|s| s.dlength_dtheta.is_finite() && s.dlength_dtheta < 0.0)
-    };
-    const SCAN: usize = 96;
-    let grid = |i: usize| js + (jc - js) * i as f64 / SCAN as f64;
-    let first = (0..=SCAN).find(|&i| ok(grid(i)));
-    let Some(first) = first else {
-        return Err(ModelError::InvalidParameter {
+    let jam = jamming_angles(&m.braid)?;
+    Frustum::new(m)
+        .angle_range(jam)
+        .ok_or_else(|| ModelError::InvalidParameter {
             name: "cone_generator_m",
             value: m.cone_generator_m,
             expected:
                 "a cone generator long enough for the end to span |D − d| at some braid angle"
                     .into(),
-        });
-    };
-    let last = (first..=SCAN)
-        .take_while(|&i| ok(grid(i)))
-        .last()
-        .unwrap_or(first);
-    // Refine the edges by bisection on validity.
-    let refine = |mut good: f64, mut bad: f64| {
-        for _ in 0..60 {
-            let mid = 0.5 * (good + bad);
-            if ok(mid) {
-                good = mid;
-            } else {
-                bad = mid;
-            }
-        }
-        good
-    };
-    let lo = if first == 0 {
-        js
-    } else {
-        refine(grid(first), grid(first - 1))
-    };
-    let hi = if last == SCAN {
-        jc
-    } else {
-        refine(grid(last), grid(last + 1))
-    };
-    Ok((lo, hi))
+        })
 }
 
 /// Frustum-model length range [L_min, L_max], m.
@@ -274,7 +412,7 @@ pub fn frustum_angle_at_length(m: &Muscle, length_m: f64) -> Result<f64, ModelEr
 }
 
 /// [`frustum_angle_at_length`] with the angle range already known (from
-/// [`frustum_angle_range`]), for callers that need both.
+/// [`frustum_angle_range`]), for callers that need both. Brent's method to 10⁻¹³ rad.
 pub fn frustum_angle_at_length_within(
     m: &Muscle,
     length_m: f64,
@@ -289,8 +427,9 @@ pub fn frustum_angle_at_length_within(
             max_cm: lmax * 100.0,
         });
     }
+    let f = Frustum::new(m);
     brent(
-        |t| frustum_shape_unchecked(m, t).map_or(f64::NAN, |s| s.length_m - length_m),
+        |t| f.length(t).map_or(f64::NAN, |(l, _)| l - length_m),
         lo,
         hi,
         1e-13,
