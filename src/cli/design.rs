@@ -255,9 +255,7 @@ pub(super) fn design(args: DesignArgs, ctx: Ctx) -> Result<(), CliError> {
                         path.display()
                     ))
                 })
-                .and_then(|text| {
-                    load(&text, source_of(path), Some(path), args.muscle.as_deref())
-                }),
+                .and_then(|text| load(&text, source_of(path), Some(path), args.muscle.as_deref())),
         );
     }
     let several = loaded.len() > 1;

@@ -358,9 +358,16 @@ impl Prepared {
     /// (hoop N T_h cos θ, longitudinal F_l, friction f_s) at gauge pressure `p_pa`, N.
     #[inline]
     pub fn terms(&self, p_pa: f64) -> (f64, f64, f64) {
+        self.terms_with_root(p_pa, p_pa.max(0.0).sqrt())
+    }
+
+    /// [`Prepared::terms`] given `root_p` = √max(P, 0) (a sweep computes the roots of its
+    /// pressure axis once).
+    #[inline(always)]
+    pub fn terms_with_root(&self, p_pa: f64, root_p: f64) -> (f64, f64, f64) {
         let hoop = self.hoop_per_pa * p_pa - self.hoop_bladder_n;
         let longitudinal = p_pa * self.area_p_m2 - self.long_bladder_n;
-        let contact = self.contact_area_per_sqrt_pa * p_pa.max(0.0).sqrt();
+        let contact = self.contact_area_per_sqrt_pa * root_p;
         let friction = self.mu_s * (p_pa * contact + longitudinal.max(0.0));
         (hoop, longitudinal, friction)
     }
@@ -368,7 +375,13 @@ impl Prepared {
     /// Net muscle force at gauge pressure `p_pa` (Pa), N.
     #[inline]
     pub fn force(&self, p_pa: f64, motion: Motion) -> f64 {
-        let (hoop, longitudinal, friction) = self.terms(p_pa);
+        self.force_with_root(p_pa, p_pa.max(0.0).sqrt(), motion)
+    }
+
+    /// [`Prepared::force`] given `root_p` = √max(P, 0): the same number.
+    #[inline(always)]
+    pub fn force_with_root(&self, p_pa: f64, root_p: f64, motion: Motion) -> f64 {
+        let (hoop, longitudinal, friction) = self.terms_with_root(p_pa, root_p);
         hoop - longitudinal + motion.sign() * friction
     }
 }

@@ -18,8 +18,8 @@
 //! force are central differences, which the tests check against a finite difference of the force
 //! along the constant-mass path.
 
-use super::force::{ForceBased, Motion};
-use super::geometry::{self, cylindrical_length_m};
+use super::force::{ForceBased, Motion, Prepared};
+use super::geometry::{self, Shape, cylindrical_length_m};
 use super::{GaugePressure, ModelError, Muscle, check_pressure, in_range};
 use std::f64::consts::PI;
 
@@ -78,20 +78,90 @@ pub fn stiffness_full(
 ) -> Result<f64, ModelError> {
     let p_g = check_pressure(p)?;
     in_range("n_g", n_g, 1.0, 1.4)?;
-    let (lo, hi) = geometry::frustum_angle_range(m)?;
+    let range = geometry::frustum_angle_range(m)?;
     let shape = geometry::frustum_shape(m, theta)?;
-    let f = |t: f64, pp: f64| -> Result<f64, ModelError> {
-        Ok(ForceBased::breakdown(m, geometry::frustum_shape(m, t)?, pp, motion).force_n)
-    };
-    let h = 1e-6_f64
+    let st = Stencil::new(m, shape, stencil_step(theta, range))?;
+    Ok(st.stiffness(p_g, n_g, motion))
+}
+
+/// The step of the central differences at `theta`: 10⁻⁶ rad, or less so that θ ± h stays inside
+/// the reachable range `(lo, hi)`.
+#[inline]
+pub fn stencil_step(theta: f64, (lo, hi): (f64, f64)) -> f64 {
+    1e-6_f64
         .min(0.5 * (theta - lo).max(1e-9))
-        .min(0.5 * (hi - theta).max(1e-9));
-    let df_dtheta = (f(theta + h, p_g)? - f(theta - h, p_g)?) / (2.0 * h);
-    let hp = 1e-4 * p_g + 1.0;
-    let df_dp =
-        (f(theta, p_g + hp)? - f(theta, (p_g - hp).max(0.0))?) / (p_g + hp - (p_g - hp).max(0.0));
-    let dp_dtheta = -n_g * p.absolute().pa() / shape.gas_volume_m3 * shape.dgas_volume_dtheta;
-    Ok((df_dtheta + df_dp * dp_dtheta) / shape.dlength_dtheta)
+        .min(0.5 * (hi - theta).max(1e-9))
+}
+
+/// What the full-model stiffness needs at one braid angle θ, independent of the pressure: the
+/// force-based model prepared at θ and θ ± h (the central-difference stencil of ∂F/∂θ and ∂F/∂P),
+/// and V, dV/dθ, dL/dθ at θ. A sweep builds one per operating angle of a cell and evaluates it at
+/// every pressure; [`stiffness_full`] builds one per call. Both give the same numbers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stencil {
+    center: Prepared,
+    plus: Prepared,
+    minus: Prepared,
+    h: f64,
+    gas_volume_m3: f64,
+    dgas_volume_dtheta: f64,
+    dlength_dtheta: f64,
+}
+
+impl Stencil {
+    /// The stencil of muscle `m` at `shape` (its angle θ) with step `h` (rad); an error if θ ± h
+    /// is outside the reachable range.
+    pub fn new(m: &Muscle, shape: Shape, h: f64) -> Result<Stencil, ModelError> {
+        let theta = shape.theta;
+        let plus = ForceBased::prepare(m, geometry::frustum_shape(m, theta + h)?);
+        let minus = ForceBased::prepare(m, geometry::frustum_shape(m, theta - h)?);
+        Ok(Stencil::from_parts(
+            ForceBased::prepare(m, shape),
+            plus,
+            minus,
+            h,
+            &shape,
+        ))
+    }
+
+    /// A stencil from the prepared model at θ (`center`, of `shape`), θ + h and θ − h.
+    pub fn from_parts(
+        center: Prepared,
+        plus: Prepared,
+        minus: Prepared,
+        h: f64,
+        shape: &Shape,
+    ) -> Stencil {
+        Stencil {
+            center,
+            plus,
+            minus,
+            h,
+            gas_volume_m3: shape.gas_volume_m3,
+            dgas_volume_dtheta: shape.dgas_volume_dtheta,
+            dlength_dtheta: shape.dlength_dtheta,
+        }
+    }
+
+    /// The force model prepared at θ itself.
+    pub fn center(&self) -> &Prepared {
+        &self.center
+    }
+
+    /// dF/dL at constant gas mass at gauge pressure `p_g` (Pa, ≥ 0), N/m:
+    /// (∂F/∂θ + ∂F/∂P · dP/dθ) / (dL/dθ) with dP/dθ = −n_g (P_abs / V) dV/dθ.
+    #[inline]
+    pub fn stiffness(&self, p_g: f64, n_g: f64, motion: Motion) -> f64 {
+        let h = self.h;
+        let df_dtheta = (self.plus.force(p_g, motion) - self.minus.force(p_g, motion)) / (2.0 * h);
+        let hp = 1e-4 * p_g + 1.0;
+        let df_dp = (self.center.force(p_g + hp, motion)
+            - self.center.force((p_g - hp).max(0.0), motion))
+            / (p_g + hp - (p_g - hp).max(0.0));
+        let dp_dtheta = -n_g * GaugePressure(p_g).absolute().pa() / self.gas_volume_m3
+            * self.dgas_volume_dtheta;
+        (df_dtheta + df_dp * dp_dtheta) / self.dlength_dtheta
+    }
 }
 
 #[cfg(test)]

@@ -222,6 +222,21 @@ impl MuscleFamily {
 
     /// The candidate with `turns` revolutions, original diameter `d_o_m` and fixture `end_m`.
     pub fn build(&self, turns: f64, d_o_m: f64, end_m: f64) -> Result<Muscle, ModelError> {
+        let m = self.build_unchecked(turns, d_o_m, end_m)?;
+        m.validate()?;
+        Ok(m)
+    }
+
+    /// [`MuscleFamily::build`] without the range checks of [`Muscle::validate`] (still an error
+    /// when the fixture is too wide for a cone generator). Every length of the frustum geometry
+    /// of the family (L_y, D_90, d, L_z) is proportional to D_o at given n and d/D_o, so the sweep
+    /// uses this to find the reachable braid angles of (n, d/D_o) once, at any D_o.
+    pub fn build_unchecked(
+        &self,
+        turns: f64,
+        d_o_m: f64,
+        end_m: f64,
+    ) -> Result<Muscle, ModelError> {
         let t = &self.template;
         let coverage = t.braid.band_count * t.braid.band_width_m / t.braid.fibre_per_turn_m();
         let mut braid = t.braid.clone();
@@ -232,7 +247,12 @@ impl MuscleFamily {
         bladder.diameter_m = d_o_m * t.bladder.diameter_m / t.braid.original_diameter_m();
         bladder.length_m = braid.original_length_m();
         let cone = crate::model::muscle::default_cone_generator(&braid, end_m)?;
-        Muscle::new(braid, bladder, end_m, cone)
+        Ok(Muscle {
+            braid,
+            bladder,
+            end_diameter_m: end_m,
+            cone_generator_m: cone,
+        })
     }
 }
 

@@ -2,29 +2,54 @@
 //!
 //! Geometry does not depend on the pressure, so each cell computes its shapes and the
 //! pressure-independent part of the force once ([`ForceBased::prepare`]) and then runs a loop
-//! over pressures that allocates nothing.
+//! over pressures that allocates nothing and builds a [`Candidate`] only for the few that a kept
+//! list admits (the lists decide on a [`Key`]).
 //!
 //! - Concentric, `thesis` criterion (6.1): stroke L(20°) − L(40°) from the frustum model, force at
 //!   30°, force range over 20°…40°; air per stroke from the gas volumes at 20° (deflated) and 40°.
 //! - Concentric, `full-stroke`: from the rest angle the muscle must shorten by the required stroke;
-//!   force falls as it shortens, so the force at the end of the stroke is the one judged.
+//!   force falls as it shortens, so the force at the end of the stroke is the one judged. The end
+//!   angle solves L(θ) = L(θ_rest) − stroke (4-5) by Newton's method on the analytic dL/dθ
+//!   ([`Frustum::angle_at_length`]), bracketed by the rest angle and the family's reachable range
+//!   ([`Plan`]), from a guess on the family's table of lengths: two or three length evaluations
+//!   instead of the range scan and Brent's method of the direct evaluation. The angle agrees with
+//!   Brent's to its 10⁻¹³ rad tolerance.
 //! - Isometric (6.2): charged at 35° to the swept pressure and sealed; at each operating angle the
 //!   gas follows P_abs V^n_g = const, and the force and the stiffness (dF/dL at constant mass,
-//!   along an eccentric stretch) are evaluated there. The operating length whose stiffness is
-//!   nearest the requirement among those that meet everything is reported.
+//!   along an eccentric stretch, 5-32…5-45) are evaluated there. The operating length whose
+//!   stiffness is nearest the requirement among those that meet everything is reported. Each
+//!   operating angle's geometry, (V_c/V)^n_g and central-difference [`Stencil`] are computed once
+//!   per cell and evaluated at every charge pressure: the same numbers as [`stiffness_full`], which
+//!   builds them (and scans the range) at every call.
+//!
+//! Cells the fast path does not cover go to the direct evaluation of [`reference`], which also
+//! serves as the tests' oracle: a geometry error (its message is reproduced there), an angle
+//! within [`EDGE_MARGIN`] of the family's range, a family whose range was not found.
+//!
+//! [`stiffness_full`]: crate::model::stiffness::stiffness_full
+//! [`EDGE_MARGIN`]: super::plan::EDGE_MARGIN
 
+use super::Sink;
 use super::candidate::{Candidate, Misses};
-use super::rank::score;
-use crate::model::force::{ForceBased, Motion, Prepared};
-use crate::model::geometry::{self, Shape};
-use crate::model::stiffness::stiffness_full;
-use crate::model::{ATMOSPHERE_PA, GaugePressure, ModelError, Muscle};
+use super::plan::{EDGE_MARGIN, Plan};
+use super::rank::{MissKey, RankKey, score_of};
+use super::reference::{self, Stroke};
+use crate::model::force::{ForceBased, Motion};
+use crate::model::geometry::{self, Frustum, Shape};
+use crate::model::stiffness::{Stencil, stencil_step};
+use crate::model::{ATMOSPHERE_PA, ModelError, Muscle};
 use crate::spec::{CHARGE_ANGLE, Criterion, DesignSpec, Mode, THESIS_ANGLES};
 
 /// Free air (m³ at atmospheric pressure) to take a muscle from `v0` at atmospheric pressure to
 /// `v1` at gauge pressure `p_pa`.
-fn free_air(v0: f64, v1: f64, p_pa: f64) -> f64 {
-    ((p_pa + ATMOSPHERE_PA) * v1 - ATMOSPHERE_PA * v0) / ATMOSPHERE_PA
+pub(crate) fn free_air(v0: f64, v1: f64, p_pa: f64) -> f64 {
+    air_numerator(v0, v1, p_pa) / ATMOSPHERE_PA
+}
+
+/// The numerator of [`free_air`], P_abs V1 − P_atm V0 (Pa m³).
+#[inline(always)]
+fn air_numerator(v0: f64, v1: f64, p_pa: f64) -> f64 {
+    (p_pa + ATMOSPHERE_PA) * v1 - ATMOSPHERE_PA * v0
 }
 
 /// Relative tolerance of every requirement and limit check, dimensionless.
@@ -39,7 +64,11 @@ pub const REL_TOL: f64 = 1e-9;
 /// How far `achieved` falls short of `required` (0 within [`REL_TOL`]).
 fn short_of(required: f64, achieved: f64) -> f64 {
     let d = required - achieved;
-    if d <= REL_TOL * required.abs() { 0.0 } else { d }
+    if d <= REL_TOL * required.abs() {
+        0.0
+    } else {
+        d
+    }
 }
 
 /// How far `value` exceeds `limit` (0 within [`REL_TOL`]; an infinite limit is never exceeded).
@@ -48,62 +77,187 @@ fn over(value: f64, limit: f64) -> f64 {
     if d <= REL_TOL * limit.abs() { 0.0 } else { d }
 }
 
-/// Fill in misses, shortfall, margins and score. A candidate whose judged quantities are not all
-/// finite gets an infinite shortfall (it is never feasible); the sweep counts it as invalid.
-pub fn finish(spec: &DesignSpec, c: &mut Candidate) {
+/// The quantities of a candidate that the requirements judge, as [`finish`] reads them.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Judged {
+    /// The judged force, N.
+    pub force_n: f64,
+    /// The candidate's (charge) pressure, Pa: what the `pressure` objective ranks.
+    pub pressure_pa: f64,
+    /// The pressure the limit applies to (the operating pressure when there is one), Pa.
+    pub limited_pressure_pa: f64,
+    /// The length the limit applies to: the larger of the rest and operating lengths, m.
+    pub limited_length_m: f64,
+    /// Rest length, m.
+    pub rest_length_m: f64,
+    /// Largest diameter, m.
+    pub max_diameter_m: f64,
+    /// Free air, m³.
+    pub air_m3: f64,
+    /// Stroke (concentric; 0 when none), m.
+    pub stroke_m: f64,
+    /// Stiffness (isometric; 0 when none), N/m.
+    pub stiffness_n_per_m: f64,
+    /// Whether every judged quantity is finite ([`Candidate::judged_finite`]).
+    pub finite: bool,
+}
+
+/// What [`judge`] says of a candidate.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Judgement {
+    pub misses: Misses,
+    pub force_margin: f64,
+    pub margin: f64,
+    pub shortfall: f64,
+    pub score: f64,
+}
+
+/// Misses, shortfall, margins and score of a candidate's judged quantities: the one place the
+/// requirements and limits are applied. [`finish`] calls it; the fast loops call its parts
+/// ([`misses_of`], [`shortfall_of`], [`margins_of`], [`score_of`]) only where they need them.
+#[inline(always)]
+pub(crate) fn judge(spec: &DesignSpec, q: &Judged) -> Judgement {
+    let misses = misses_of(spec, q);
+    let shortfall = shortfall_of(spec, &misses, q.finite);
+    let (force_margin, margin) = margins_of(spec, q);
+    let score = score_of(
+        &spec.objective,
+        q.air_m3,
+        q.pressure_pa,
+        q.rest_length_m,
+        q.max_diameter_m,
+        margin,
+    );
+    Judgement {
+        misses,
+        force_margin,
+        margin,
+        shortfall,
+        score,
+    }
+}
+
+/// How far the judged quantities miss each requirement and limit (0 within [`REL_TOL`]).
+#[inline(always)]
+pub(crate) fn misses_of(spec: &DesignSpec, q: &Judged) -> Misses {
     let lim = &spec.limits;
-    let f_req = spec.mode.force_n();
     let mut m = Misses {
-        force_n: short_of(f_req, c.force_n),
-        pressure_pa: over(
-            c.operating_pressure_pa.unwrap_or(c.pressure_pa),
-            lim.max_pressure_pa,
-        ),
-        length_m: over(
-            c.rest_length_m.max(c.operating_length_m.unwrap_or(0.0)),
-            lim.max_length_m,
-        ),
-        diameter_m: over(c.max_diameter_m, lim.max_diameter_m),
+        force_n: short_of(spec.mode.force_n(), q.force_n),
+        pressure_pa: over(q.limited_pressure_pa, lim.max_pressure_pa),
+        length_m: over(q.limited_length_m, lim.max_length_m),
+        diameter_m: over(q.max_diameter_m, lim.max_diameter_m),
         ..Misses::default()
     };
-    c.force_margin = (c.force_n - f_req) / f_req;
-    let mut rel = [
-        m.force_n / f_req,
-        m.pressure_pa / lim.max_pressure_pa,
-        m.length_m / lim.max_length_m,
-        m.diameter_m / lim.max_diameter_m,
-        0.0,
-    ];
     match spec.mode {
-        Mode::Concentric { stroke_m, .. } => {
-            let s = c.stroke_m.unwrap_or(0.0);
-            m.stroke_m = short_of(stroke_m, s);
-            rel[4] = m.stroke_m / stroke_m;
-            c.margin = c.force_margin.min((s - stroke_m) / stroke_m);
-        }
+        Mode::Concentric { stroke_m, .. } => m.stroke_m = short_of(stroke_m, q.stroke_m),
         Mode::Isometric {
             stiffness_n_per_m: k,
             tolerance,
             ..
         } => {
-            let dev = (c.stiffness_n_per_m.unwrap_or(0.0) - k).abs();
+            let dev = (q.stiffness_n_per_m - k).abs();
             let d = dev - tolerance * k;
             m.stiffness_n_per_m = if d <= REL_TOL * k { 0.0 } else { d };
-            rel[4] = m.stiffness_n_per_m / k;
-            c.margin = c.force_margin.min((tolerance * k - dev) / k);
         }
     }
-    c.misses = m;
-    c.shortfall = if c.judged_finite() {
-        rel.iter().copied().fold(0.0, f64::max)
+    m
+}
+
+/// The relative shortfalls [force, pressure, length, diameter, stroke or stiffness]: each miss
+/// over its requirement or limit. Every one is ≥ 0 and not NaN (misses are ≥ 0, scales > 0).
+#[inline(always)]
+pub(crate) fn relative(spec: &DesignSpec, m: &Misses) -> [f64; 5] {
+    let lim = &spec.limits;
+    let last = match spec.mode {
+        Mode::Concentric { stroke_m, .. } => m.stroke_m / stroke_m,
+        Mode::Isometric {
+            stiffness_n_per_m: k,
+            ..
+        } => m.stiffness_n_per_m / k,
+    };
+    [
+        m.force_n / spec.mode.force_n(),
+        m.pressure_pa / lim.max_pressure_pa,
+        m.length_m / lim.max_length_m,
+        m.diameter_m / lim.max_diameter_m,
+        last,
+    ]
+}
+
+/// The largest relative shortfall over the requirements and limits (∞ when a judged quantity is
+/// not finite). It is 0 exactly when every miss is 0. Being a maximum of non-NaN numbers, it can
+/// be assembled from parts in any order (the fast loops take the pressure's part from the plan
+/// and the cell's once per cell).
+#[inline(always)]
+pub(crate) fn shortfall_of(spec: &DesignSpec, m: &Misses, finite: bool) -> f64 {
+    if finite {
+        relative(spec, m).iter().copied().fold(0.0, f64::max)
     } else {
         f64::INFINITY
-    };
-    c.score = score(c, &spec.objective);
+    }
+}
+
+/// The misses of a candidate at operating pressure `p` that meets everything else (only the
+/// pressure miss is non-zero).
+pub(crate) fn pressure_miss(spec: &DesignSpec, p: f64) -> Misses {
+    Misses {
+        pressure_pa: over(p, spec.limits.max_pressure_pa),
+        ..Misses::default()
+    }
+}
+
+/// (relative force margin, smallest relative margin over the requirements).
+#[inline(always)]
+pub(crate) fn margins_of(spec: &DesignSpec, q: &Judged) -> (f64, f64) {
+    let f_req = spec.mode.force_n();
+    let force_margin = (q.force_n - f_req) / f_req;
+    (force_margin, force_margin.min(other_margin(spec, q)))
+}
+
+/// The relative margin of the requirement besides the force: stroke (concentric) or stiffness
+/// band (isometric).
+#[inline(always)]
+pub(crate) fn other_margin(spec: &DesignSpec, q: &Judged) -> f64 {
+    match spec.mode {
+        Mode::Concentric { stroke_m, .. } => (q.stroke_m - stroke_m) / stroke_m,
+        Mode::Isometric {
+            stiffness_n_per_m: k,
+            tolerance,
+            ..
+        } => {
+            let dev = (q.stiffness_n_per_m - k).abs();
+            (tolerance * k - dev) / k
+        }
+    }
+}
+
+/// Fill in misses, shortfall, margins and score. A candidate whose judged quantities are not all
+/// finite gets an infinite shortfall (it is never feasible); the sweep counts it as invalid.
+pub fn finish(spec: &DesignSpec, c: &mut Candidate) {
+    let j = judge(
+        spec,
+        &Judged {
+            force_n: c.force_n,
+            pressure_pa: c.pressure_pa,
+            limited_pressure_pa: c.operating_pressure_pa.unwrap_or(c.pressure_pa),
+            limited_length_m: c.rest_length_m.max(c.operating_length_m.unwrap_or(0.0)),
+            rest_length_m: c.rest_length_m,
+            max_diameter_m: c.max_diameter_m,
+            air_m3: c.air_m3,
+            stroke_m: c.stroke_m.unwrap_or(0.0),
+            stiffness_n_per_m: c.stiffness_n_per_m.unwrap_or(0.0),
+            finite: c.judged_finite(),
+        },
+    );
+    c.misses = j.misses;
+    c.force_margin = j.force_margin;
+    c.margin = j.margin;
+    c.shortfall = j.shortfall;
+    c.score = j.score;
 }
 
 /// A candidate with the cell's design variables and placeholders for the rest.
-fn base(index: u64, turns: f64, d_o: f64, ratio: f64, p: f64) -> Candidate {
+pub(crate) fn base(index: u64, turns: f64, d_o: f64, ratio: f64, p: f64) -> Candidate {
     Candidate {
         index,
         d_o_m: d_o,
@@ -132,153 +286,321 @@ fn base(index: u64, turns: f64, d_o: f64, ratio: f64, p: f64) -> Candidate {
     }
 }
 
-struct Stroke {
-    rest: Shape,
-    end: Shape,
-    judged: Prepared,
-    at_rest: Prepared,
-    at_end: Prepared,
-    stroke_m: f64,
-}
-
-fn concentric_shapes(spec: &DesignSpec, m: &Muscle) -> Result<Stroke, ModelError> {
-    match (spec.criterion, &spec.mode) {
-        (Criterion::Thesis, _) => {
-            let (r, f, e) = THESIS_ANGLES;
-            let rest = geometry::frustum_shape(m, r)?;
-            let mid = geometry::frustum_shape(m, f)?;
-            let end = geometry::frustum_shape(m, e)?;
-            Ok(Stroke {
-                rest,
-                end,
-                judged: ForceBased::prepare(m, mid),
-                at_rest: ForceBased::prepare(m, rest),
-                at_end: ForceBased::prepare(m, end),
-                stroke_m: rest.length_m - end.length_m,
-            })
-        }
-        (Criterion::FullStroke { rest_angle }, Mode::Concentric { stroke_m, .. }) => {
-            let rest = geometry::frustum_shape(m, rest_angle)?;
-            let range = geometry::frustum_angle_range(m)?;
-            let shortest = geometry::frustum_shape(m, range.1)?.length_m;
-            let target = rest.length_m - stroke_m;
-            // A stroke longer than the braid can give ends at the shortest reachable length.
-            let end_angle = if target <= shortest {
-                range.1
-            } else {
-                geometry::frustum_angle_at_length_within(m, target, range)?
-            };
-            let end = geometry::frustum_shape(m, end_angle)?;
-            let at_end = ForceBased::prepare(m, end);
-            Ok(Stroke {
-                rest,
-                end,
-                judged: at_end,
-                at_rest: ForceBased::prepare(m, rest),
-                at_end,
-                stroke_m: rest.length_m - end.length_m,
-            })
-        }
-        (Criterion::FullStroke { .. }, Mode::Isometric { .. }) => {
-            unreachable!("isometric cells use eval_isometric")
-        }
-    }
-}
-
-/// Evaluate every pressure of cell `cell`; `sink` receives each candidate. An `Err` means the
-/// cell's geometry is impossible (every candidate of it is invalid), with the reason.
-pub fn eval_cell(
-    spec: &DesignSpec,
-    cell: u64,
-    sink: &mut impl FnMut(&Candidate),
-) -> Result<(), ModelError> {
+/// Evaluate every pressure of cell `cell` into `sink`. An `Err` means the cell's geometry is
+/// impossible (every candidate of it is invalid), with the reason.
+pub fn eval_cell(plan: &Plan, cell: u64, sink: &mut impl Sink) -> Result<(), ModelError> {
+    let spec = plan.spec();
     let (turns, d_o, ratio) = spec.grid.cell(cell);
     let m = spec.family.build(turns, d_o, ratio * d_o)?;
-    let np = spec.grid.pressure_pa.len() as u64;
-    match spec.mode {
-        Mode::Concentric { .. } => {
-            let s = concentric_shapes(spec, &m)?;
-            let motion = spec.force_motion;
-            for (i, &p) in spec.grid.pressure_pa.iter().enumerate() {
-                let mut c = base(cell * np + i as u64, turns, d_o, ratio, p);
-                c.rest_length_m = s.rest.length_m;
-                c.contracted_length_m = Some(s.end.length_m);
-                c.stroke_m = Some(s.stroke_m);
-                c.force_n = s.judged.force(p, motion);
-                c.force_max_n = Some(s.at_rest.force(p, motion));
-                c.force_min_n = Some(s.at_end.force(p, motion));
-                c.max_diameter_m = s.end.diameter_m.max(s.rest.diameter_m) + m.braid.thickness_m;
-                c.air_m3 = free_air(s.rest.gas_volume_m3, s.end.gas_volume_m3, p);
-                finish(spec, &mut c);
-                sink(&c);
-            }
+    let done = match (spec.criterion, &spec.mode) {
+        (_, Mode::Isometric { .. }) => isometric(plan, cell, &m, sink),
+        (Criterion::Thesis, Mode::Concentric { .. }) => thesis_stroke(&m)
+            .map(|s| concentric(plan, cell, &m, &s, sink))
+            .is_some(),
+        (Criterion::FullStroke { rest_angle }, Mode::Concentric { stroke_m, .. }) => {
+            full_stroke(plan, cell, &m, rest_angle, *stroke_m)
+                .map(|s| concentric(plan, cell, &m, &s, sink))
+                .is_some()
         }
-        Mode::Isometric { .. } => eval_isometric(spec, &m, cell, sink)?,
+    };
+    if done {
+        Ok(())
+    } else {
+        reference::eval_cell(spec, cell, &mut |c| sink.candidate(c, cell))
     }
-    Ok(())
 }
 
-fn eval_isometric(
-    spec: &DesignSpec,
-    m: &Muscle,
+/// The thesis criterion's shapes at 20°, 30° and 40° (`None`: an angle the muscle cannot take).
+fn thesis_stroke(m: &Muscle) -> Option<Stroke> {
+    let f = Frustum::new(m);
+    let (r, a, e) = THESIS_ANGLES;
+    let (rest, mid, end) = (f.shape(r)?, f.shape(a)?, f.shape(e)?);
+    Some(Stroke {
+        rest,
+        end,
+        judged: ForceBased::prepare(m, mid),
+        at_rest: ForceBased::prepare(m, rest),
+        at_end: ForceBased::prepare(m, end),
+        stroke_m: rest.length_m - end.length_m,
+    })
+}
+
+/// The full-stroke criterion's shapes: rest at `rest_angle`, end where the muscle is `stroke_m`
+/// shorter, or at the shortest reachable length if it cannot be (as in the direct evaluation).
+/// `None` leaves the cell to the direct evaluation.
+fn full_stroke(
+    plan: &Plan,
     cell: u64,
-    sink: &mut impl FnMut(&Candidate),
-) -> Result<(), ModelError> {
+    m: &Muscle,
+    rest_angle: f64,
+    stroke_m: f64,
+) -> Option<Stroke> {
+    let fam = plan.family(cell)?;
+    if !(rest_angle > fam.lo + EDGE_MARGIN && rest_angle < fam.hi - EDGE_MARGIN) {
+        return None;
+    }
+    let f = Frustum::new(m);
+    let rest = f.shape(rest_angle)?;
+    let target = rest.length_m - stroke_m;
+    let ly = m.braid.fibre_length_m;
+    // Well above the family's shortest length, the stroke cannot end at the edge; near or below
+    // it, the cell's own edge decides (the shortest length is L at the last admissible angle).
+    let (hi, at_edge) = if target > fam.shortest * ly * (1.0 + 1e-9) {
+        (fam.hi, false)
+    } else {
+        let jam = geometry::jamming_angles(&m.braid).ok()?;
+        let hi = Plan::cell_upper_edge(fam, &f, jam)?;
+        (hi, target <= f.length(hi)?.0)
+    };
+    let end_angle = if at_edge {
+        hi
+    } else {
+        let guess = fam.guess(target / ly)?;
+        f.angle_at_length(target, rest_angle, hi, guess)?
+    };
+    let end = f.shape(end_angle)?;
+    let at_end = ForceBased::prepare(m, end);
+    Some(Stroke {
+        rest,
+        end,
+        judged: at_end,
+        at_rest: ForceBased::prepare(m, rest),
+        at_end,
+        stroke_m: rest.length_m - end.length_m,
+    })
+}
+
+/// The pressure loop of a concentric cell.
+///
+/// Only the force changes the verdict from one pressure to the next, besides the pressure limit:
+/// length, diameter and stroke are the cell's, so their misses and relative shortfalls are found
+/// once ([`misses_of`], [`relative`] on the cell's quantities), the pressure's come from the plan,
+/// and each candidate adds its force miss. A feasible candidate then gets its margins and score, an
+/// infeasible one its shortfall, and only a candidate that a list keeps is built (by the same code
+/// as the direct evaluation: [`finish`]).
+fn concentric(plan: &Plan, cell: u64, m: &Muscle, s: &Stroke, sink: &mut impl Sink) {
+    let spec = plan.spec();
     let (turns, d_o, ratio) = spec.grid.cell(cell);
     let np = spec.grid.pressure_pa.len() as u64;
-    let charge = geometry::frustum_shape(m, CHARGE_ANGLE)?;
-    let shapes: Vec<Shape> = spec
-        .grid
-        .operating_angle
-        .iter()
-        .map(|&t| geometry::frustum_shape(m, t))
-        .collect::<Result<_, _>>()?;
-    let n_g = spec.polytropic_index;
-    for (i, &p_c) in spec.grid.pressure_pa.iter().enumerate() {
-        let mut best: Option<Candidate> = None;
-        let mut f_min = f64::INFINITY;
-        let mut f_max = f64::NEG_INFINITY;
-        for s in &shapes {
-            let p_abs = (p_c + ATMOSPHERE_PA) * (charge.gas_volume_m3 / s.gas_volume_m3).powf(n_g);
-            let p = (p_abs - ATMOSPHERE_PA).max(0.0);
-            let f = ForceBased::prepare(m, *s).force(p, spec.force_motion);
-            f_min = f_min.min(f);
-            f_max = f_max.max(f);
-            let k = stiffness_full(m, s.theta, GaugePressure(p), n_g, Motion::Stretching)?;
-            let mut c = base(cell * np + i as u64, turns, d_o, ratio, p_c);
-            c.rest_length_m = charge.length_m;
-            c.operating_length_m = Some(s.length_m);
-            c.force_n = f;
-            c.stiffness_n_per_m = Some(k);
-            c.operating_pressure_pa = Some(p);
-            c.max_diameter_m = s.diameter_m.max(charge.diameter_m) + m.braid.thickness_m;
-            c.air_m3 = free_air(charge.gas_volume_m3, charge.gas_volume_m3, p_c);
+    let motion = spec.force_motion;
+    let f_req = spec.mode.force_n();
+    let rest_m = s.rest.length_m;
+    let end_m = s.end.length_m;
+    let stroke = s.stroke_m;
+    let max_d = s.end.diameter_m.max(s.rest.diameter_m) + m.braid.thickness_m;
+    let (v0, v1) = (s.rest.gas_volume_m3, s.end.gas_volume_m3);
+    let cell_finite =
+        rest_m.is_finite() && max_d.is_finite() && end_m.is_finite() && stroke.is_finite();
+    // The cell's part of the verdict: a candidate of it at zero force and pressure misses.
+    let cell_q = Judged {
+        force_n: f_req,
+        pressure_pa: 0.0,
+        limited_pressure_pa: 0.0,
+        limited_length_m: rest_m.max(0.0),
+        rest_length_m: rest_m,
+        max_diameter_m: max_d,
+        air_m3: 0.0,
+        stroke_m: stroke,
+        stiffness_n_per_m: 0.0,
+        finite: true,
+    };
+    let cell_misses = misses_of(spec, &cell_q);
+    let cell_rel = relative(spec, &cell_misses);
+    let cell_shortfall = cell_rel[2].max(cell_rel[3]).max(cell_rel[4]);
+    let cell_feasible =
+        cell_misses.length_m == 0.0 && cell_misses.diameter_m == 0.0 && cell_misses.stroke_m == 0.0;
+    // The stroke's part of the smallest margin.
+    let stroke_margin = other_margin(spec, &cell_q);
+    let pressures = spec.grid.pressure_pa.iter().zip(&plan.root_p);
+    let limits = plan.pressure_misses.iter().zip(&plan.pressure_relative);
+    for (i, ((&p, &root), (&p_miss, &p_rel))) in pressures.zip(limits).enumerate() {
+        let force_n = s.judged.force_with_root(p, root, motion);
+        let force_max = s.at_rest.force_with_root(p, root, motion);
+        let force_min = s.at_end.force_with_root(p, root, motion);
+        let index = cell * np + i as u64;
+        let make = || {
+            let mut c = base(index, turns, d_o, ratio, p);
+            c.rest_length_m = rest_m;
+            c.contracted_length_m = Some(end_m);
+            c.stroke_m = Some(stroke);
+            c.force_n = force_n;
+            c.force_max_n = Some(force_max);
+            c.force_min_n = Some(force_min);
+            c.max_diameter_m = max_d;
+            c.air_m3 = free_air(v0, v1, p);
             finish(spec, &mut c);
-            // Among operating lengths: feasible first, then stiffness nearest the requirement.
-            let key = |c: &Candidate| {
-                let kd = match spec.mode {
-                    Mode::Isometric {
-                        stiffness_n_per_m, ..
-                    } => (c.stiffness_n_per_m.unwrap_or(0.0) - stiffness_n_per_m).abs(),
-                    Mode::Concentric { .. } => 0.0,
-                };
-                (c.shortfall, kd)
-            };
-            let better = best.as_ref().is_none_or(|b| {
-                let (a, b) = (key(&c), key(b));
-                a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)).is_lt()
-            });
-            if better {
-                best = Some(c);
-            }
+            c
+        };
+        // free_air divides a finite numerator by the atmosphere: finite exactly when it is.
+        let finite = cell_finite
+            && force_n.is_finite()
+            && air_numerator(v0, v1, p).is_finite()
+            && force_min.is_finite()
+            && force_max.is_finite();
+        if !finite {
+            sink.candidate(&make(), cell);
+            continue;
         }
-        if let Some(mut c) = best {
-            c.force_min_n = Some(f_min);
-            c.force_max_n = Some(f_max);
-            sink(&c);
+        let force_miss = short_of(f_req, force_n);
+        if force_miss == 0.0 && p_miss == 0.0 && cell_feasible {
+            let air = free_air(v0, v1, p);
+            let force_margin = (force_n - f_req) / f_req;
+            let margin = force_margin.min(stroke_margin);
+            let key = RankKey {
+                index,
+                score: score_of(&spec.objective, air, p, rest_m, max_d, margin),
+                force_margin,
+                objectives: [p, rest_m, air],
+            };
+            sink.feasible(&key, make);
+        } else {
+            let missed = Misses {
+                force_n: force_miss,
+                pressure_pa: p_miss,
+                ..cell_misses
+            };
+            let key = MissKey {
+                index,
+                shortfall: (force_miss / f_req).max(p_rel).max(cell_shortfall),
+                missed: missed.values(),
+            };
+            sink.infeasible(&key, make);
         }
     }
-    Ok(())
+}
+
+/// One operating angle of an isometric cell: its shape, stencil and gas compression.
+struct Operating {
+    shape: Shape,
+    stencil: Stencil,
+    /// (V_charge / V)^n_g.
+    compression: f64,
+    /// The larger of the charge and operating lengths, m.
+    limited_length_m: f64,
+    /// Largest diameter, m.
+    max_diameter_m: f64,
+}
+
+/// An isometric cell; `false` leaves it to the direct evaluation (before anything is offered).
+fn isometric(plan: &Plan, cell: u64, m: &Muscle, sink: &mut impl Sink) -> bool {
+    let spec = plan.spec();
+    let Mode::Isometric {
+        stiffness_n_per_m: k_req,
+        ..
+    } = spec.mode
+    else {
+        return false;
+    };
+    let Some(fam) = plan.family(cell) else {
+        return false;
+    };
+    let n_g = spec.polytropic_index;
+    // stiffness_full's own check of the index.
+    if !(n_g.is_finite() && (1.0..=1.4).contains(&n_g)) {
+        return false;
+    }
+    let f = Frustum::new(m);
+    let Some(charge) = f.shape(CHARGE_ANGLE) else {
+        return false;
+    };
+    let t_f = m.braid.thickness_m;
+    let range = (fam.lo, fam.hi);
+    let mut ops = Vec::with_capacity(spec.grid.operating_angle.len());
+    for &t in &spec.grid.operating_angle {
+        // Far enough inside the range that the cell's own range gives the same step.
+        if !(t - fam.lo > 2e-6 + EDGE_MARGIN && fam.hi - t > 2e-6 + EDGE_MARGIN) {
+            return false;
+        }
+        let h = stencil_step(t, range);
+        let (Some(s), Some(sp), Some(sm)) = (f.shape(t), f.shape(t + h), f.shape(t - h)) else {
+            return false;
+        };
+        let prepare = |s| ForceBased::prepare(m, s);
+        let stencil = Stencil::from_parts(prepare(s), prepare(sp), prepare(sm), h, &s);
+        let compression = (charge.gas_volume_m3 / s.gas_volume_m3).powf(n_g);
+        ops.push(Operating {
+            shape: s,
+            stencil,
+            compression,
+            limited_length_m: charge.length_m.max(s.length_m),
+            max_diameter_m: s.diameter_m.max(charge.diameter_m) + t_f,
+        });
+    }
+    // stiffness_full refuses a non-finite pressure: such a cell goes to the direct evaluation.
+    let p_top = spec.grid.pressure_pa.iter().copied().fold(0.0, f64::max) + ATMOSPHERE_PA;
+    if ops.iter().any(|o| !(p_top * o.compression).is_finite()) {
+        return false;
+    }
+    let (turns, d_o, ratio) = spec.grid.cell(cell);
+    let np = spec.grid.pressure_pa.len() as u64;
+    let motion = spec.force_motion;
+    let charge_finite = charge.length_m.is_finite();
+    for (i, &p_c) in spec.grid.pressure_pa.iter().enumerate() {
+        let air = free_air(charge.gas_volume_m3, charge.gas_volume_m3, p_c);
+        // The best operating angle (force, stiffness, pressure there) and its (shortfall,
+        // |k − k_req|), the first of equals.
+        let mut best: Option<(usize, f64, f64, f64)> = None;
+        let mut key = (f64::INFINITY, f64::INFINITY);
+        let mut f_min = f64::INFINITY;
+        let mut f_max = f64::NEG_INFINITY;
+        for (j, o) in ops.iter().enumerate() {
+            let p_abs = (p_c + ATMOSPHERE_PA) * o.compression;
+            let p = (p_abs - ATMOSPHERE_PA).max(0.0);
+            let force = o.stencil.center().force(p, motion);
+            f_min = f_min.min(force);
+            f_max = f_max.max(force);
+            let k = o.stencil.stiffness(p, n_g, Motion::Stretching);
+            let finite = force.is_finite()
+                && charge_finite
+                && o.max_diameter_m.is_finite()
+                && air.is_finite()
+                && o.shape.length_m.is_finite()
+                && k.is_finite()
+                && p.is_finite();
+            let jd = judge(
+                spec,
+                &Judged {
+                    force_n: force,
+                    pressure_pa: p_c,
+                    limited_pressure_pa: p,
+                    limited_length_m: o.limited_length_m,
+                    rest_length_m: charge.length_m,
+                    max_diameter_m: o.max_diameter_m,
+                    air_m3: air,
+                    stroke_m: 0.0,
+                    stiffness_n_per_m: k,
+                    finite,
+                },
+            );
+            let kd = (k - k_req).abs();
+            let better = best.is_none()
+                || jd
+                    .shortfall
+                    .total_cmp(&key.0)
+                    .then(kd.total_cmp(&key.1))
+                    .is_lt();
+            if better {
+                key = (jd.shortfall, kd);
+                best = Some((j, force, k, p));
+            }
+        }
+        if let Some((j, force, k, p)) = best {
+            let o = &ops[j];
+            let mut c = base(cell * np + i as u64, turns, d_o, ratio, p_c);
+            c.rest_length_m = charge.length_m;
+            c.operating_length_m = Some(o.shape.length_m);
+            c.force_n = force;
+            c.stiffness_n_per_m = Some(k);
+            c.operating_pressure_pa = Some(p);
+            c.max_diameter_m = o.max_diameter_m;
+            c.air_m3 = air;
+            finish(spec, &mut c);
+            c.force_min_n = Some(f_min);
+            c.force_max_n = Some(f_max);
+            sink.candidate(&c, cell);
+        }
+    }
+    true
 }
 
 /// For a concentric `full-stroke` candidate: the stroke over which it still delivers the required

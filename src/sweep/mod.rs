@@ -1,21 +1,29 @@
 //! The design sweep: stream the grid in parallel, keep the top K, the nearest misses and the
 //! Pareto front, never every candidate.
 //!
-//! The grid is cut into fixed chunks of geometry cells whose size depends only on the grid, so a
-//! chunk's result is the same on any thread count. Chunks run on rayon (the only parallelism in
-//! the crate) and their partial results are merged with orderings that end in the grid index,
-//! which makes the merge independent of grouping: the outputs are byte-identical for any
-//! `RAYON_NUM_THREADS`. A shard `K/N` evaluates the chunks with `chunk % N == K − 1`; merging all
-//! shards' [`SweepState`]s gives exactly the unsharded state.
+//! A shard `K/N` takes the contiguous cells `⌊(K−1)·C/N⌋ … ⌊K·C/N⌋ − 1` of the grid's C cells, so
+//! the shards' work differs by at most one cell whatever the grid. Within a shard the cells are
+//! cut into fixed chunks whose size depends only on the grid, so a chunk's result is the same on
+//! any thread count. Chunks run on rayon (the only parallelism in the crate) and their partial
+//! results are merged with orderings that end in the grid index, which makes the merge
+//! independent of grouping: the outputs are byte-identical for any `RAYON_NUM_THREADS`, and
+//! merging all shards' [`SweepState`]s gives exactly the unsharded state.
+//!
+//! Each cell is evaluated by [`eval`] (the fast path) against a [`plan::Plan`] computed once per
+//! sweep; [`reference`] is the direct evaluation it replaces, kept as the fallback for the cells
+//! the fast path does not cover and as the oracle the tests compare it with.
 
 pub mod candidate;
 pub mod eval;
+pub mod plan;
 pub mod rank;
+pub mod reference;
 pub mod speed;
 
 use crate::spec::DesignSpec;
 pub use candidate::{Candidate, Misses};
-use rank::{Pareto, TopK, miss_order, rank_order};
+pub use plan::Plan;
+use rank::{MissKey, Pareto, RankKey, TopK, miss_order, rank_cmp, rank_order};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -97,23 +105,41 @@ impl SweepState {
             }
             return;
         }
-        self.evaluated += 1;
         if c.feasible() {
-            self.feasible += 1;
-            if self.pareto.admits(c) {
+            self.offer_feasible(&RankKey::of(c), || c.clone());
+        } else {
+            self.offer_infeasible(&MissKey::of(c), || c.clone());
+        }
+    }
+
+    /// Count a feasible candidate (all judged quantities finite) from its key; `make` builds the
+    /// candidate only if a list keeps it.
+    #[inline]
+    fn offer_feasible(&mut self, k: &RankKey, make: impl FnOnce() -> Candidate) {
+        self.evaluated += 1;
+        self.feasible += 1;
+        let pareto = self.pareto.admits_key(k);
+        let top = self.top.admits_rank(k);
+        if pareto || top {
+            let c = make();
+            if pareto {
                 self.pareto.offer(c.clone());
             }
-            if self.top.admits(c, rank_order) {
-                self.top.offer(c.clone(), rank_order);
+            if top {
+                self.top.offer(c, rank_order);
             }
-        } else {
-            let missed = c.misses.values();
-            for (count, x) in self.miss_counts.iter_mut().zip(missed) {
-                *count += u64::from(x > 0.0);
-            }
-            if self.misses.admits(c, miss_order) {
-                self.misses.offer(c.clone(), miss_order);
-            }
+        }
+    }
+
+    /// Count an infeasible candidate whose judged quantities are all finite, from its key.
+    #[inline]
+    fn offer_infeasible(&mut self, k: &MissKey, make: impl FnOnce() -> Candidate) {
+        self.evaluated += 1;
+        for (count, x) in self.miss_counts.iter_mut().zip(k.missed) {
+            *count += u64::from(x > 0.0);
+        }
+        if self.misses.admits_miss(k) {
+            self.misses.offer(make(), miss_order);
         }
     }
 
@@ -156,9 +182,36 @@ pub struct Estimate {
     pub seconds: f64,
 }
 
+/// Where the candidates of one cell go: a sweep's state, or the filtered top list of
+/// [`ranked_after`].
+pub trait Sink {
+    /// A feasible candidate (every judged quantity finite), described by its key; `make` builds
+    /// it (called only if the candidate is kept).
+    fn feasible(&mut self, key: &RankKey, make: impl FnOnce() -> Candidate);
+    /// An infeasible candidate whose judged quantities are all finite.
+    fn infeasible(&mut self, key: &MissKey, make: impl FnOnce() -> Candidate);
+    /// A built candidate, of any kind.
+    fn candidate(&mut self, c: &Candidate, cell: u64);
+}
+
+impl Sink for SweepState {
+    #[inline]
+    fn feasible(&mut self, key: &RankKey, make: impl FnOnce() -> Candidate) {
+        self.offer_feasible(key, make);
+    }
+    #[inline]
+    fn infeasible(&mut self, key: &MissKey, make: impl FnOnce() -> Candidate) {
+        self.offer_infeasible(key, make);
+    }
+    fn candidate(&mut self, c: &Candidate, cell: u64) {
+        self.offer(c, cell);
+    }
+}
+
 /// Estimate the wall time of `run(spec, shard, …)` by timing a sample of cells spread evenly over
 /// the grid (one thread), scaled to the shard's cells and the pool's threads. It costs at most
-/// [`ESTIMATE_CELLS`] cell evaluations, and nothing for grids that small.
+/// [`ESTIMATE_CELLS`] cell evaluations after the sweep's [`Plan`], and nothing for grids that
+/// small.
 pub fn estimate(spec: &DesignSpec, shard: Shard) -> Estimate {
     let cells = spec.grid.cells();
     let mine = cells.div_ceil(shard.count.max(1));
@@ -171,13 +224,16 @@ pub fn estimate(spec: &DesignSpec, shard: Shard) -> Estimate {
             seconds: 0.0,
         };
     }
+    // The plan is built once per sweep, in parallel; only the cells are timed. Its cost is
+    // per (n, d/D_o) pair, so it is the cells that grow with the grid.
+    let plan = Plan::new(spec);
     let t0 = std::time::Instant::now();
-    let mut sink = 0u64;
+    let mut sink = SweepState::new(MISSES_KEPT);
     for i in 0..sample {
         let cell = (i as u128 * cells as u128 / sample as u128) as u64;
-        let _ = eval::eval_cell(spec, cell, &mut |c| sink += u64::from(c.feasible()));
+        let _ = eval::eval_cell(&plan, cell, &mut sink);
     }
-    std::hint::black_box(sink);
+    std::hint::black_box(&sink);
     let per_cell = t0.elapsed().as_secs_f64() / sample as f64;
     Estimate {
         candidates,
@@ -186,69 +242,113 @@ pub fn estimate(spec: &DesignSpec, shard: Shard) -> Estimate {
     }
 }
 
-/// Number of chunks and cells per chunk for a spec's grid.
-pub fn chunking(spec: &DesignSpec) -> (u64, u64) {
+/// The cells of shard `shard`: `⌊(K−1)·C/N⌋ .. ⌊K·C/N⌋` of the grid's C cells, so the shards'
+/// sizes differ by at most one cell.
+pub fn shard_cells(spec: &DesignSpec, shard: Shard) -> std::ops::Range<u64> {
+    let cells = spec.grid.cells() as u128;
+    let n = shard.count.max(1) as u128;
+    let k = (shard.index.clamp(1, shard.count.max(1))) as u128;
+    ((cells * (k - 1) / n) as u64)..((cells * k / n) as u64)
+}
+
+/// Cells per chunk for a spec's grid (about 65 536 candidates, counting each operating angle of
+/// an isometric candidate): depends only on the grid, never on the thread count.
+pub fn cells_per_chunk(spec: &DesignSpec) -> u64 {
     let per_cell = spec.grid.pressure_pa.len() as u64 * spec.grid.operating_angle.len() as u64;
-    let cells_per_chunk = (CHUNK_CANDIDATES / per_cell.max(1)).max(1);
-    let cells = spec.grid.cells();
-    (cells.div_ceil(cells_per_chunk), cells_per_chunk)
+    (CHUNK_CANDIDATES / per_cell.max(1)).max(1)
+}
+
+/// Evaluate cells `cells` into `sink`; a cell with impossible geometry counts all its pressures
+/// as invalid, with the reason.
+fn eval_cells(plan: &Plan, cells: std::ops::Range<u64>, st: &mut SweepState) {
+    let spec = plan.spec();
+    let np = spec.grid.pressure_pa.len() as u64;
+    for cell in cells {
+        if let Err(e) = eval::eval_cell(plan, cell, st) {
+            st.invalid += np;
+            if st.invalid_reason.is_none() {
+                let (n, d_o, r) = spec.grid.cell(cell);
+                let why = format!("n = {n}, D_o = {:.3} cm, d/D_o = {r:.3}: {e}", d_o * 100.0);
+                st.invalid_reason = Some((cell, why));
+            }
+        }
+    }
+}
+
+/// The fixed chunks of a range of cells.
+fn chunks(
+    range: std::ops::Range<u64>,
+    per_chunk: u64,
+) -> impl ParallelIterator<Item = std::ops::Range<u64>> {
+    let n = (range.end - range.start).div_ceil(per_chunk);
+    (0..n).into_par_iter().map(move |i| {
+        let first = range.start + i * per_chunk;
+        first..(first + per_chunk).min(range.end)
+    })
 }
 
 /// Run the sweep over `shard` of the grid. `progress` is called after each chunk with the number
 /// of candidates it covered.
 pub fn run(spec: &DesignSpec, shard: Shard, progress: &(dyn Fn(u64) + Sync)) -> SweepState {
+    run_plan(&Plan::new(spec), shard, progress)
+}
+
+/// [`run`] with the sweep's plan already built.
+pub fn run_plan(plan: &Plan, shard: Shard, progress: &(dyn Fn(u64) + Sync)) -> SweepState {
+    let spec = plan.spec();
     // With a speed requirement, keep enough statically ranked candidates for the short-list.
     let keep = spec.top.max(spec.speed.as_ref().map_or(0, |s| s.shortlist));
-    let (chunks, per_chunk) = chunking(spec);
-    let cells = spec.grid.cells();
     let np = spec.grid.pressure_pa.len() as u64;
-    (0..chunks)
-        .into_par_iter()
-        .filter(|c| c % shard.count == shard.index - 1)
-        .map(|chunk| {
+    chunks(shard_cells(spec, shard), cells_per_chunk(spec))
+        .map(|cells| {
             let mut st = SweepState::new(keep);
-            let first = chunk * per_chunk;
-            for cell in first..(first + per_chunk).min(cells) {
-                if let Err(e) = eval::eval_cell(spec, cell, &mut |c| st.offer(c, cell)) {
-                    st.invalid += np;
-                    if st.invalid_reason.is_none() {
-                        let (n, d_o, r) = spec.grid.cell(cell);
-                        let why =
-                            format!("n = {n}, D_o = {:.3} cm, d/D_o = {r:.3}: {e}", d_o * 100.0);
-                        st.invalid_reason = Some((cell, why));
-                    }
-                }
-            }
-            progress(((first + per_chunk).min(cells) - first) * np);
+            let n = cells.end - cells.start;
+            eval_cells(plan, cells, &mut st);
+            progress(n * np);
             st
         })
         .reduce(|| SweepState::new(keep), SweepState::merge)
+}
+
+/// The filtered top list of [`ranked_after`].
+struct RankedAfter {
+    top: TopK,
+    after: RankKey,
+}
+
+impl Sink for RankedAfter {
+    #[inline]
+    fn feasible(&mut self, key: &RankKey, make: impl FnOnce() -> Candidate) {
+        if rank_cmp(key, &self.after).is_gt() && self.top.admits_rank(key) {
+            self.top.offer(make(), rank_order);
+        }
+    }
+    #[inline]
+    fn infeasible(&mut self, _: &MissKey, _: impl FnOnce() -> Candidate) {}
+    fn candidate(&mut self, c: &Candidate, _cell: u64) {
+        if c.feasible() && c.judged_finite() {
+            self.feasible(&RankKey::of(c), || c.clone());
+        }
+    }
 }
 
 /// The best `k` feasible candidates that rank strictly after `after` (the static ranking of
 /// [`rank_order`]), over the whole grid. The speed search uses it to go on down the ranking
 /// without keeping every feasible candidate: memory stays at `k` candidates per chunk.
 pub fn ranked_after(spec: &DesignSpec, after: &Candidate, k: usize) -> Vec<Candidate> {
-    let (chunks, per_chunk) = chunking(spec);
-    let cells = spec.grid.cells();
-    (0..chunks)
-        .into_par_iter()
-        .map(|chunk| {
-            let mut top = TopK::new(k);
-            let first = chunk * per_chunk;
-            for cell in first..(first + per_chunk).min(cells) {
+    let plan = Plan::new(spec);
+    let after = RankKey::of(after);
+    chunks(shard_cells(spec, Shard::ALL), cells_per_chunk(spec))
+        .map(|cells| {
+            let mut s = RankedAfter {
+                top: TopK::new(k),
+                after,
+            };
+            for cell in cells {
                 // A cell with impossible geometry has no candidates to offer.
-                let _ = eval::eval_cell(spec, cell, &mut |c| {
-                    if c.feasible()
-                        && c.judged_finite()
-                        && rank_order(c, after).is_gt()
-                        && top.admits(c, rank_order)
-                    {
-                        top.offer(c.clone(), rank_order);
-                    }
-                });
+                let _ = eval::eval_cell(&plan, cell, &mut s);
             }
-            top
+            s.top
         })
         .reduce(
             || TopK::new(k),

@@ -22,12 +22,33 @@ use std::cmp::Ordering;
 
 /// The score of a candidate under an objective.
 pub fn score(c: &Candidate, objective: &Objective) -> f64 {
+    score_of(
+        objective,
+        c.air_m3,
+        c.pressure_pa,
+        c.rest_length_m,
+        c.max_diameter_m,
+        c.margin,
+    )
+}
+
+/// The score from the metrics it is made of: free air m³, (charge) pressure Pa, rest length m,
+/// largest diameter m, smallest relative margin.
+#[inline]
+pub fn score_of(
+    objective: &Objective,
+    air_m3: f64,
+    pressure_pa: f64,
+    rest_length_m: f64,
+    max_diameter_m: f64,
+    margin: f64,
+) -> f64 {
     match objective {
-        Objective::AirPerStroke => c.air_m3,
-        Objective::Pressure => c.pressure_pa,
-        Objective::Length => c.rest_length_m,
-        Objective::Diameter => c.max_diameter_m,
-        Objective::Margin => -c.margin,
+        Objective::AirPerStroke => air_m3,
+        Objective::Pressure => pressure_pa,
+        Objective::Length => rest_length_m,
+        Objective::Diameter => max_diameter_m,
+        Objective::Margin => -margin,
         Objective::Weights(ws) => ws
             .iter()
             .map(|(o, w)| {
@@ -38,25 +59,95 @@ pub fn score(c: &Candidate, objective: &Objective) -> f64 {
                     Objective::Diameter => 0.01,
                     _ => 1.0,
                 };
-                w * score(c, o) / scale
+                let x = score_of(
+                    o,
+                    air_m3,
+                    pressure_pa,
+                    rest_length_m,
+                    max_diameter_m,
+                    margin,
+                );
+                w * x / scale
             })
             .sum(),
     }
 }
 
-/// Ranking order: score, then larger force margin, then index.
-pub fn rank_order(a: &Candidate, b: &Candidate) -> Ordering {
+/// What the ranking and the Pareto test read of a feasible candidate: enough to decide whether
+/// a list keeps it before the candidate itself is built.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RankKey {
+    /// Grid index.
+    pub index: u64,
+    /// Ranking score.
+    pub score: f64,
+    /// Relative force margin.
+    pub force_margin: f64,
+    /// The Pareto objectives (pressure, rest length, air).
+    pub objectives: [f64; 3],
+}
+
+impl RankKey {
+    /// The key of a built candidate.
+    #[inline]
+    pub fn of(c: &Candidate) -> RankKey {
+        RankKey {
+            index: c.index,
+            score: c.score,
+            force_margin: c.force_margin,
+            objectives: objectives(c),
+        }
+    }
+}
+
+/// What the miss counts and the nearest-miss list read of an infeasible candidate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MissKey {
+    /// Grid index.
+    pub index: u64,
+    /// Largest relative shortfall.
+    pub shortfall: f64,
+    /// The shortfalls in the order of [`MISS_KINDS`](super::MISS_KINDS).
+    pub missed: [f64; 6],
+}
+
+impl MissKey {
+    /// The key of a built candidate.
+    #[inline]
+    pub fn of(c: &Candidate) -> MissKey {
+        MissKey {
+            index: c.index,
+            shortfall: c.shortfall,
+            missed: c.misses.values(),
+        }
+    }
+}
+
+/// [`rank_order`] on keys.
+#[inline]
+pub fn rank_cmp(a: &RankKey, b: &RankKey) -> Ordering {
     a.score
         .total_cmp(&b.score)
         .then(b.force_margin.total_cmp(&a.force_margin))
         .then(a.index.cmp(&b.index))
 }
 
-/// Nearest-miss order: smaller shortfall, then index.
-pub fn miss_order(a: &Candidate, b: &Candidate) -> Ordering {
+/// Ranking order: score, then larger force margin, then index.
+pub fn rank_order(a: &Candidate, b: &Candidate) -> Ordering {
+    rank_cmp(&RankKey::of(a), &RankKey::of(b))
+}
+
+/// [`miss_order`] on keys.
+#[inline]
+pub fn miss_cmp(a: &MissKey, b: &MissKey) -> Ordering {
     a.shortfall
         .total_cmp(&b.shortfall)
         .then(a.index.cmp(&b.index))
+}
+
+/// Nearest-miss order: smaller shortfall, then index.
+pub fn miss_order(a: &Candidate, b: &Candidate) -> Ordering {
+    miss_cmp(&MissKey::of(a), &MissKey::of(b))
 }
 
 /// The best `k` candidates under an ordering, kept sorted.
@@ -86,6 +177,26 @@ impl TopK {
                 .is_some_and(|w| order(c, w) == Ordering::Less)
     }
 
+    /// [`TopK::admits`] under [`rank_order`], from the candidate's key.
+    #[inline]
+    pub fn admits_rank(&self, c: &RankKey) -> bool {
+        self.items.len() < self.k
+            || self
+                .items
+                .last()
+                .is_some_and(|w| rank_cmp(c, &RankKey::of(w)) == Ordering::Less)
+    }
+
+    /// [`TopK::admits`] under [`miss_order`], from the candidate's key.
+    #[inline]
+    pub fn admits_miss(&self, c: &MissKey) -> bool {
+        self.items.len() < self.k
+            || self
+                .items
+                .last()
+                .is_some_and(|w| miss_cmp(c, &MissKey::of(w)) == Ordering::Less)
+    }
+
     /// Offer a candidate.
     pub fn offer(&mut self, c: Candidate, order: fn(&Candidate, &Candidate) -> Ordering) {
         if !self.admits(&c, order) {
@@ -113,10 +224,15 @@ fn objectives(c: &Candidate) -> [f64; 3] {
 
 /// Does `a` dominate `b`? (no worse in all, better in one; equal in all → lower index wins)
 fn dominates(a: &Candidate, b: &Candidate) -> bool {
-    let (x, y) = (objectives(a), objectives(b));
-    let no_worse = x.iter().zip(&y).all(|(p, q)| p <= q);
-    let better = x.iter().zip(&y).any(|(p, q)| p < q);
-    no_worse && (better || a.index < b.index)
+    dominates_key(&objectives(a), a.index, &objectives(b), b.index)
+}
+
+/// [`dominates`] on objectives `x` (index `xi`) and `y` (index `yi`).
+#[inline]
+fn dominates_key(x: &[f64; 3], xi: u64, y: &[f64; 3], yi: u64) -> bool {
+    let no_worse = x.iter().zip(y).all(|(p, q)| p <= q);
+    let better = x.iter().zip(y).any(|(p, q)| p < q);
+    no_worse && (better || xi < yi)
 }
 
 /// The Pareto front of feasible candidates over (pressure, rest length, air per stroke).
@@ -133,11 +249,19 @@ pub struct Pareto {
 impl Pareto {
     /// Would `c` be on the front (not dominated by a member)?
     pub fn admits(&self, c: &Candidate) -> bool {
+        self.admits_key(&RankKey::of(c))
+    }
+
+    /// [`Pareto::admits`] on a key.
+    #[inline]
+    pub fn admits_key(&self, c: &RankKey) -> bool {
+        let (y, yi) = (&c.objectives, c.index);
+        let dom = |m: &Candidate| dominates_key(&objectives(m), m.index, y, yi);
         let hint = self.last_dominator.get();
-        if self.items.get(hint).is_some_and(|m| dominates(m, c)) {
+        if self.items.get(hint).is_some_and(dom) {
             return false;
         }
-        match self.items.iter().position(|m| dominates(m, c)) {
+        match self.items.iter().position(dom) {
             Some(i) => {
                 self.last_dominator.set(i);
                 false

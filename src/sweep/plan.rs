@@ -1,0 +1,196 @@
+//! What a sweep computes once, before its cells: the roots of the pressure axis, and for the
+//! full-stroke and isometric sweeps the reachable braid angles of every braid family (n, d/D_o).
+//!
+//! ## Why once per family
+//! A family's muscles differ only in D_o at given n and d/D_o, and every length of the frustum
+//! geometry (4-1…4-5) scales with it: L_y = π n D_o / sin θ_o, D_90 = L_y / (π n), d = (d/D_o) D_o,
+//! L_z = max(D_max − d, d − D_min)/2 with D_max, D_min = D_90 sin θ_jc, D_90 sin θ_js (4-11), the
+//! jamming angles fixed by the family's coverage N w/(L_y/n) (4-10). So sin β = (D − d)/(2 L_z), θ_e
+//! and the sign of dL/dθ at a braid angle θ do not depend on D_o, and the reachable range
+//! [θ_lo, θ_hi] that `geometry::frustum_angle_range` scans for (97 evaluations and two 60-step
+//! bisections) is the same for the whole family, up to the rounding of the lengths. The plan finds
+//! it once per family at D_o = 1 cm, with the lengths L(θ)/L_y on a table of angles from which the
+//! full-stroke solver takes its first guess.
+//!
+//! A cell uses the family's range only where rounding cannot matter: an angle at least
+//! [`EDGE_MARGIN`] inside it is inside the cell's own range. Where the answer depends on the edge
+//! itself (a full stroke that ends at the shortest reachable length) the cell finds its own edge,
+//! float by float from the family's ([`Plan::cell_upper_edge`]), which is where the bisection of
+//! `frustum_angle_range` ends.
+
+use crate::model::geometry::{self, Frustum};
+use crate::spec::{Criterion, DesignSpec, Mode};
+use rayon::prelude::*;
+
+/// D_o at which a family's range is found, m (any value gives the same angles).
+const REFERENCE_D_O_M: f64 = 0.01;
+
+/// Angles on a family's table of lengths.
+const TABLE_NODES: usize = 129;
+
+/// How far inside a family's reachable range an angle must be for the cell to use the family's
+/// range instead of its own, rad. The family's edges and a cell's differ by the rounding of the
+/// lengths (about 10⁻¹⁵ rad); 10⁻⁷ rad is far above that and far below any grid step.
+pub const EDGE_MARGIN: f64 = 1e-7;
+
+/// The reachable braid angles of one family (n, d/D_o), and its lengths L/L_y on a table.
+#[derive(Clone, Debug)]
+pub struct Family {
+    /// Smallest reachable middle braid angle, rad.
+    pub lo: f64,
+    /// Largest reachable middle braid angle, rad.
+    pub hi: f64,
+    /// True when the range reaches the full-contraction jamming angle θ_jc itself.
+    pub hi_at_jamming: bool,
+    /// L/L_y at `hi`.
+    pub shortest: f64,
+    /// (θ, L(θ)/L_y) from the full-stroke rest angle to `hi`, L decreasing (empty unless the
+    /// sweep is full-stroke with the rest angle inside the range).
+    pub table: Vec<(f64, f64)>,
+}
+
+impl Family {
+    fn new(spec: &DesignSpec, turns: f64, ratio: f64) -> Option<Family> {
+        let d = REFERENCE_D_O_M;
+        let m = spec.family.build_unchecked(turns, d, ratio * d).ok()?;
+        let jam = geometry::jamming_angles(&m.braid).ok()?;
+        let f = Frustum::new(&m);
+        let (lo, hi) = f.angle_range(jam)?;
+        let ly = m.braid.fibre_length_m;
+        let shortest = f.length(hi)?.0 / ly;
+        let mut table = Vec::new();
+        if let (Criterion::FullStroke { rest_angle }, Mode::Concentric { .. }) =
+            (spec.criterion, &spec.mode)
+            && rest_angle > lo + EDGE_MARGIN
+            && rest_angle < hi - EDGE_MARGIN
+        {
+            for j in 0..TABLE_NODES {
+                let t = rest_angle + (hi - rest_angle) * j as f64 / (TABLE_NODES - 1) as f64;
+                match f.length(t) {
+                    Some((l, _)) if l.is_finite() => table.push((t, l / ly)),
+                    _ => {}
+                }
+            }
+            // The solver needs a decreasing table; anything else leaves the family without one.
+            if table.windows(2).any(|w| w[1].1 >= w[0].1) {
+                table.clear();
+            }
+        }
+        Some(Family {
+            lo,
+            hi,
+            hi_at_jamming: hi == jam.1,
+            shortest,
+            table,
+        })
+    }
+
+    /// A first guess of the angle at which L/L_y = `x`: linear interpolation on the table.
+    pub fn guess(&self, x: f64) -> Option<f64> {
+        let t = &self.table;
+        if t.len() < 2 {
+            return None;
+        }
+        // First node at or below x (lengths decrease along the table).
+        let j = t.partition_point(|&(_, l)| l > x).clamp(1, t.len() - 1);
+        let ((t0, l0), (t1, l1)) = (t[j - 1], t[j]);
+        let w = ((l0 - x) / (l0 - l1)).clamp(0.0, 1.0);
+        Some(t0 + w * (t1 - t0))
+    }
+}
+
+/// The per-sweep precomputation.
+#[derive(Debug)]
+pub struct Plan<'a> {
+    spec: &'a DesignSpec,
+    /// √max(P, 0) for each pressure of the grid.
+    pub(crate) root_p: Vec<f64>,
+    /// Each pressure's miss of the pressure limit (concentric: the grid pressure is the
+    /// operating pressure), Pa, and that miss over the limit.
+    pub(crate) pressure_misses: Vec<f64>,
+    /// See `pressure_misses`.
+    pub(crate) pressure_relative: Vec<f64>,
+    /// One entry per (n, d/D_o), n slowest; empty for the thesis criterion.
+    families: Vec<Option<Family>>,
+}
+
+impl<'a> Plan<'a> {
+    /// The plan of a spec's sweep (the families in parallel, a few tens of µs each).
+    pub fn new(spec: &'a DesignSpec) -> Plan<'a> {
+        let g = &spec.grid;
+        let needs_range = matches!(
+            (spec.criterion, &spec.mode),
+            (_, Mode::Isometric { .. }) | (Criterion::FullStroke { .. }, Mode::Concentric { .. })
+        );
+        let families = if needs_range {
+            let nr = g.fixture_ratio.len();
+            (0..g.turns.len() * nr)
+                .into_par_iter()
+                .map(|i| Family::new(spec, g.turns[i / nr], g.fixture_ratio[i % nr]))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let (pressure_misses, pressure_relative) = g
+            .pressure_pa
+            .iter()
+            .map(|&p| {
+                let m = super::eval::pressure_miss(spec, p);
+                (m.pressure_pa, super::eval::relative(spec, &m)[1])
+            })
+            .unzip();
+        Plan {
+            spec,
+            root_p: g.pressure_pa.iter().map(|p| p.max(0.0).sqrt()).collect(),
+            pressure_misses,
+            pressure_relative,
+            families,
+        }
+    }
+
+    /// The spec swept.
+    pub fn spec(&self) -> &'a DesignSpec {
+        self.spec
+    }
+
+    /// The family of cell `cell`, if its range was found.
+    pub fn family(&self, cell: u64) -> Option<&Family> {
+        let g = &self.spec.grid;
+        let (nr, nd) = (g.fixture_ratio.len() as u64, g.d_o_m.len() as u64);
+        let r = cell % nr;
+        let n = cell / (nr * nd);
+        self.families.get((n * nr + r) as usize)?.as_ref()
+    }
+
+    /// The upper edge of the reachable range of the cell's own muscle (evaluator `f`, jamming
+    /// angles `jam`), as `geometry::frustum_angle_range` finds it: θ_jc itself when the family's
+    /// range reaches it, otherwise the last admissible float, found by stepping float by float
+    /// from the family's edge. `None` if that takes more than 64 steps (then the cell is left to
+    /// the direct evaluation).
+    pub fn cell_upper_edge(fam: &Family, f: &Frustum, jam: (f64, f64)) -> Option<f64> {
+        if fam.hi_at_jamming {
+            // The scan's last angle, as frustum_angle_range computes it.
+            let (js, jc) = jam;
+            let last = js + (jc - js) * 96.0 / 96.0;
+            return f.admissible(last).then_some(jc);
+        }
+        let mut t = fam.hi;
+        if f.admissible(t) {
+            for _ in 0..64 {
+                let up = t.next_up();
+                if !f.admissible(up) {
+                    return Some(t);
+                }
+                t = up;
+            }
+        } else {
+            for _ in 0..64 {
+                t = t.next_down();
+                if f.admissible(t) {
+                    return Some(t);
+                }
+            }
+        }
+        None
+    }
+}
