@@ -355,6 +355,22 @@ pub struct Prepared {
 }
 
 impl Prepared {
+    /// Are the coefficients of [`Prepared::force`] finite and at most `limit` in magnitude? With
+    /// `limit` = 10⁵⁰ and |P| ≤ 10⁵⁰ no term of the force can overflow, so the force is finite at
+    /// every such pressure (a sweep then checks finiteness once per cell).
+    pub fn bounded(&self, limit: f64) -> bool {
+        [
+            self.hoop_per_pa,
+            self.hoop_bladder_n,
+            self.area_p_m2,
+            self.long_bladder_n,
+            self.contact_area_per_sqrt_pa,
+            self.mu_s,
+        ]
+        .iter()
+        .all(|x| x.abs() <= limit)
+    }
+
     /// (hoop N T_h cos θ, longitudinal F_l, friction f_s) at gauge pressure `p_pa`, N.
     #[inline]
     pub fn terms(&self, p_pa: f64) -> (f64, f64, f64) {

@@ -29,11 +29,11 @@
 //! [`stiffness_full`]: crate::model::stiffness::stiffness_full
 //! [`EDGE_MARGIN`]: super::plan::EDGE_MARGIN
 
-use super::Sink;
 use super::candidate::{Candidate, Misses};
 use super::plan::{EDGE_MARGIN, Plan};
-use super::rank::{MissKey, RankKey, score_of};
+use super::rank::score_of;
 use super::reference::{self, Stroke};
+use super::{ParetoSearch, Sink};
 use crate::model::force::{ForceBased, Motion};
 use crate::model::geometry::{self, Frustum, Shape};
 use crate::model::stiffness::{Stencil, stencil_step};
@@ -411,60 +411,152 @@ fn concentric(plan: &Plan, cell: u64, m: &Muscle, s: &Stroke, sink: &mut impl Si
         cell_misses.length_m == 0.0 && cell_misses.diameter_m == 0.0 && cell_misses.stroke_m == 0.0;
     // The stroke's part of the smallest margin.
     let stroke_margin = other_margin(spec, &cell_q);
-    let pressures = spec.grid.pressure_pa.iter().zip(&plan.root_p);
-    let limits = plan.pressure_misses.iter().zip(&plan.pressure_relative);
-    for (i, ((&p, &root), (&p_miss, &p_rel))) in pressures.zip(limits).enumerate() {
-        let force_n = s.judged.force_with_root(p, root, motion);
-        let force_max = s.at_rest.force_with_root(p, root, motion);
-        let force_min = s.at_end.force_with_root(p, root, motion);
-        let index = cell * np + i as u64;
-        let make = || {
-            let mut c = base(index, turns, d_o, ratio, p);
-            c.rest_length_m = rest_m;
-            c.contracted_length_m = Some(end_m);
-            c.stroke_m = Some(stroke);
-            c.force_n = force_n;
-            c.force_max_n = Some(force_max);
-            c.force_min_n = Some(force_min);
-            c.max_diameter_m = max_d;
-            c.air_m3 = free_air(v0, v1, p);
-            finish(spec, &mut c);
-            c
-        };
-        // free_air divides a finite numerator by the atmosphere: finite exactly when it is.
-        let finite = cell_finite
-            && force_n.is_finite()
-            && air_numerator(v0, v1, p).is_finite()
-            && force_min.is_finite()
-            && force_max.is_finite();
-        if !finite {
-            sink.candidate(&make(), cell);
-            continue;
-        }
-        let force_miss = short_of(f_req, force_n);
-        if force_miss == 0.0 && p_miss == 0.0 && cell_feasible {
-            let air = free_air(v0, v1, p);
+    let make = |i: usize, force_n: f64| {
+        let p = spec.grid.pressure_pa[i];
+        let mut c = base(cell * np + i as u64, turns, d_o, ratio, p);
+        c.rest_length_m = rest_m;
+        c.contracted_length_m = Some(end_m);
+        c.stroke_m = Some(stroke);
+        c.force_n = force_n;
+        c.force_max_n = Some(s.at_rest.force(p, motion));
+        c.force_min_n = Some(s.at_end.force(p, motion));
+        c.max_diameter_m = max_d;
+        c.air_m3 = free_air(v0, v1, p);
+        finish(spec, &mut c);
+        c
+    };
+    // Finiteness once per cell: with bounded coefficients and volumes no force or air of the grid
+    // can overflow (the plan checks |P| ≤ BOUND), so only a cell that is not bounded checks each
+    // candidate.
+    let bounded = plan.pressures_bounded
+        && [&s.judged, &s.at_rest, &s.at_end]
+            .iter()
+            .all(|q| q.bounded(BOUND))
+        && v0.abs() <= BOUND
+        && v1.abs() <= BOUND;
+    // Pareto front: every candidate of a cell has its rest length, and along an ascending
+    // pressure axis its pressure and air (P_abs V1 − P_atm V0)/P_atm (V1 ≥ 0) do not decrease, in
+    // floating point too. So the cell's first feasible candidate dominates every later feasible one;
+    // it is either on the front or dominated by a member, which then dominates them as well
+    // (nothing enters the front in between). Only the first is searched for.
+    let monotone = plan.pressures_ascending && v1 >= 0.0;
+    let mut cell_had_feasible = false;
+    // Blocks of pressures: first every number of the block without a branch (structure of
+    // arrays, so the compiler can use SIMD), then the sink takes the block at once.
+    let mut b = Block::default();
+    let n = spec.grid.pressure_pa.len();
+    for start in (0..n).step_by(BLOCK) {
+        let len = BLOCK.min(n - start);
+        let range = start..start + len;
+        let ps = &spec.grid.pressure_pa[range.clone()];
+        let roots = &plan.root_p[range.clone()];
+        let p_miss = &plan.pressure_misses[range.clone()];
+        let p_rel = &plan.pressure_relative[range];
+        for k in 0..len {
+            let (p, root) = (ps[k], roots[k]);
+            let force_n = s.judged.force_with_root(p, root, motion);
+            let force_miss = short_of(f_req, force_n);
             let force_margin = (force_n - f_req) / f_req;
+            let air = free_air(v0, v1, p);
             let margin = force_margin.min(stroke_margin);
-            let key = RankKey {
-                index,
-                score: score_of(&spec.objective, air, p, rest_m, max_d, margin),
-                force_margin,
-                objectives: [p, rest_m, air],
-            };
-            sink.feasible(&key, make);
+            b.force[k] = force_n;
+            b.feasible[k] = (force_miss == 0.0) & (p_miss[k] == 0.0) & cell_feasible;
+            b.force_miss[k] = force_miss;
+            b.air[k] = air;
+            b.force_margin[k] = force_margin;
+            b.margin[k] = margin;
+            b.shortfall[k] = (force_miss / f_req).max(p_rel[k]).max(cell_shortfall);
+        }
+        // Scores in a loop of their own: the objective's match is invariant, so this loop is
+        // unswitched and the one above stays free of branches.
+        let objective = &spec.objective;
+        for k in 0..len {
+            b.score[k] = score_of(objective, b.air[k], ps[k], rest_m, max_d, b.margin[k]);
+        }
+        let all_finite = if bounded {
+            cell_finite
         } else {
-            let missed = Misses {
-                force_n: force_miss,
-                pressure_pa: p_miss,
-                ..cell_misses
+            (0..len).all(|k| {
+                let (p, root) = (ps[k], roots[k]);
+                // free_air divides a finite numerator by the atmosphere: finite exactly when
+                // it is.
+                cell_finite
+                    && b.force[k].is_finite()
+                    && air_numerator(v0, v1, p).is_finite()
+                    && s.at_end.force_with_root(p, root, motion).is_finite()
+                    && s.at_rest.force_with_root(p, root, motion).is_finite()
+            })
+        };
+        let forces = b.force;
+        let make_k = |k: usize| make(start + k, forces[k]);
+        if all_finite {
+            let pareto = if !monotone {
+                ParetoSearch::All
+            } else if cell_had_feasible {
+                ParetoSearch::None
+            } else {
+                ParetoSearch::First
             };
-            let key = MissKey {
-                index,
-                shortfall: (force_miss / f_req).max(p_rel).max(cell_shortfall),
-                missed: missed.values(),
-            };
-            sink.infeasible(&key, make);
+            sink.block(
+                &super::Block {
+                    first_index: cell * np + start as u64,
+                    feasible: &b.feasible[..len],
+                    score: &b.score[..len],
+                    force_margin: &b.force_margin[..len],
+                    pressure_pa: ps,
+                    air_m3: &b.air[..len],
+                    rest_length_m: rest_m,
+                    shortfall: &b.shortfall[..len],
+                    force_miss: &b.force_miss[..len],
+                    pressure_miss: p_miss,
+                    cell_misses,
+                    pareto,
+                },
+                &make_k,
+            );
+            cell_had_feasible |= b.feasible[..len].iter().any(|&f| f);
+        } else {
+            // A block with a non-finite candidate: every candidate built and offered whole
+            // (the Pareto front searched for each).
+            for k in 0..len {
+                let c = make_k(k);
+                cell_had_feasible |= c.judged_finite() && c.feasible();
+                sink.candidate(&c, cell);
+            }
+        }
+    }
+}
+
+/// Coefficients, volumes and pressures below this bound cannot make a force or an air volume
+/// overflow (see [`Prepared::bounded`](crate::model::force::Prepared::bounded)).
+pub(crate) const BOUND: f64 = 1e50;
+
+/// Pressures per block of the concentric loop.
+const BLOCK: usize = 64;
+
+/// One block of the concentric loop, structure of arrays.
+struct Block {
+    force: [f64; BLOCK],
+    feasible: [bool; BLOCK],
+    force_miss: [f64; BLOCK],
+    air: [f64; BLOCK],
+    force_margin: [f64; BLOCK],
+    margin: [f64; BLOCK],
+    score: [f64; BLOCK],
+    shortfall: [f64; BLOCK],
+}
+
+impl Default for Block {
+    fn default() -> Block {
+        Block {
+            force: [0.0; BLOCK],
+            feasible: [false; BLOCK],
+            force_miss: [0.0; BLOCK],
+            air: [0.0; BLOCK],
+            force_margin: [0.0; BLOCK],
+            margin: [0.0; BLOCK],
+            score: [0.0; BLOCK],
+            shortfall: [0.0; BLOCK],
         }
     }
 }

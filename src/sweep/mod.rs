@@ -106,7 +106,7 @@ impl SweepState {
             return;
         }
         if c.feasible() {
-            self.offer_feasible(&RankKey::of(c), || c.clone());
+            self.offer_feasible(&RankKey::of(c), true, || c.clone());
         } else {
             self.offer_infeasible(&MissKey::of(c), || c.clone());
         }
@@ -115,10 +115,17 @@ impl SweepState {
     /// Count a feasible candidate (all judged quantities finite) from its key; `make` builds the
     /// candidate only if a list keeps it.
     #[inline]
-    fn offer_feasible(&mut self, k: &RankKey, make: impl FnOnce() -> Candidate) {
+    fn offer_feasible(&mut self, k: &RankKey, pareto: bool, make: impl FnOnce() -> Candidate) {
         self.evaluated += 1;
         self.feasible += 1;
-        let pareto = self.pareto.admits_key(k);
+        self.keep_feasible(k, pareto, make);
+    }
+
+    /// The lists' part of [`SweepState::offer_feasible`] (`pareto = false`: a member of the front
+    /// is known to dominate it).
+    #[inline]
+    fn keep_feasible(&mut self, k: &RankKey, pareto: bool, make: impl FnOnce() -> Candidate) {
+        let pareto = pareto && self.pareto.admits_key(k);
         let top = self.top.admits_rank(k);
         if pareto || top {
             let c = make();
@@ -138,9 +145,28 @@ impl SweepState {
         for (count, x) in self.miss_counts.iter_mut().zip(k.missed) {
             *count += u64::from(x > 0.0);
         }
+        self.keep_infeasible(k, make);
+    }
+
+    /// The list's part of [`SweepState::offer_infeasible`].
+    #[inline]
+    fn keep_infeasible(&mut self, k: &MissKey, make: impl FnOnce() -> Candidate) {
         if self.misses.admits_miss(k) {
             self.misses.offer(make(), miss_order);
         }
+    }
+
+    /// A score above which no candidate enters the top list now (∞ while it is not full): a
+    /// pre-filter in front of the exact test of [`TopK::admits_rank`].
+    #[inline]
+    fn top_threshold(&self) -> f64 {
+        threshold(&self.top, |c| c.score)
+    }
+
+    /// A shortfall above which no candidate enters the nearest misses now.
+    #[inline]
+    fn miss_threshold(&self) -> f64 {
+        threshold(&self.misses, |c| c.shortfall)
     }
 
     /// Merge another partial state (from another chunk or shard).
@@ -186,18 +212,172 @@ pub struct Estimate {
 /// [`ranked_after`].
 pub trait Sink {
     /// A feasible candidate (every judged quantity finite), described by its key; `make` builds
-    /// it (called only if the candidate is kept).
-    fn feasible(&mut self, key: &RankKey, make: impl FnOnce() -> Candidate);
+    /// it (called only if the candidate is kept). `pareto = false` says the caller has proven that
+    /// a member of the Pareto front dominates it (so the front need not be searched).
+    fn feasible(&mut self, key: &RankKey, pareto: bool, make: impl FnOnce() -> Candidate);
     /// An infeasible candidate whose judged quantities are all finite.
     fn infeasible(&mut self, key: &MissKey, make: impl FnOnce() -> Candidate);
     /// A built candidate, of any kind.
     fn candidate(&mut self, c: &Candidate, cell: u64);
+    /// A block of candidates (`make(k)` builds the block's `k`-th). By default, one by one.
+    fn block(&mut self, b: &Block, make: &dyn Fn(usize) -> Candidate) {
+        let mut search_first = b.pareto == ParetoSearch::First;
+        for k in 0..b.len() {
+            if b.feasible[k] {
+                let search = match b.pareto {
+                    ParetoSearch::All => true,
+                    ParetoSearch::First => std::mem::take(&mut search_first),
+                    ParetoSearch::None => false,
+                };
+                self.feasible(&b.rank_key(k), search, || make(k));
+            } else {
+                self.infeasible(&b.miss_key(k), || make(k));
+            }
+        }
+    }
+}
+
+/// The candidates of one block of pressures of a concentric cell, as arrays: every judged
+/// quantity finite, the cell's length, diameter and stroke misses shared.
+pub struct Block<'a> {
+    /// Grid index of the first candidate.
+    pub first_index: u64,
+    /// Feasible?
+    pub feasible: &'a [bool],
+    /// Ranking scores (read for feasible candidates).
+    pub score: &'a [f64],
+    /// Relative force margins (feasible candidates).
+    pub force_margin: &'a [f64],
+    /// Pressures, Pa.
+    pub pressure_pa: &'a [f64],
+    /// Free air, m³ (feasible candidates).
+    pub air_m3: &'a [f64],
+    /// The cell's rest length, m.
+    pub rest_length_m: f64,
+    /// Largest relative shortfalls (infeasible candidates).
+    pub shortfall: &'a [f64],
+    /// Force misses, N.
+    pub force_miss: &'a [f64],
+    /// Pressure-limit misses, Pa.
+    pub pressure_miss: &'a [f64],
+    /// The cell's misses (stroke, length, diameter; force and pressure 0).
+    pub cell_misses: Misses,
+    /// Which feasible candidates the Pareto front is searched for.
+    pub pareto: ParetoSearch,
+}
+
+/// Which feasible candidates of a [`Block`] could enter the Pareto front.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParetoSearch {
+    /// Every one.
+    All,
+    /// Only the first: the caller has proven that it dominates the later ones.
+    First,
+    /// None: a candidate before the block dominates them all.
+    None,
+}
+
+impl Block<'_> {
+    /// Candidates in the block.
+    pub fn len(&self) -> usize {
+        self.feasible.len()
+    }
+
+    /// True for an empty block.
+    pub fn is_empty(&self) -> bool {
+        self.feasible.is_empty()
+    }
+
+    /// The ranking key of (feasible) candidate `k`.
+    #[inline]
+    pub fn rank_key(&self, k: usize) -> RankKey {
+        RankKey {
+            index: self.first_index + k as u64,
+            score: self.score[k],
+            force_margin: self.force_margin[k],
+            objectives: [self.pressure_pa[k], self.rest_length_m, self.air_m3[k]],
+        }
+    }
+
+    /// The miss key of (infeasible) candidate `k`.
+    #[inline]
+    pub fn miss_key(&self, k: usize) -> MissKey {
+        let m = Misses {
+            force_n: self.force_miss[k],
+            pressure_pa: self.pressure_miss[k],
+            ..self.cell_misses
+        };
+        MissKey {
+            index: self.first_index + k as u64,
+            shortfall: self.shortfall[k],
+            missed: m.values(),
+        }
+    }
+}
+
+/// The last (worst) member's `field` of a full list, ∞ while it has room (−∞ for a list of
+/// capacity 0).
+#[inline]
+fn threshold(list: &TopK, field: impl Fn(&Candidate) -> f64) -> f64 {
+    if list.items.len() < list.k {
+        f64::INFINITY
+    } else {
+        list.items.last().map_or(f64::NEG_INFINITY, field)
+    }
 }
 
 impl Sink for SweepState {
+    /// The block's counts at once; only the candidates whose score or shortfall reaches the worst
+    /// member of a list (or that the Pareto front must be searched for) go to the exact tests.
+    fn block(&mut self, b: &Block, make: &dyn Fn(usize) -> Candidate) {
+        let n = b.len();
+        let (mut feasible, mut force_missed, mut pressure_missed) = (0u64, 0u64, 0u64);
+        for k in 0..n {
+            let f = b.feasible[k];
+            feasible += u64::from(f);
+            force_missed += u64::from(!f & (b.force_miss[k] > 0.0));
+            pressure_missed += u64::from(!f & (b.pressure_miss[k] > 0.0));
+        }
+        let infeasible = n as u64 - feasible;
+        self.evaluated += n as u64;
+        self.feasible += feasible;
+        // Each infeasible candidate misses [force, stroke, stiffness, pressure, length, diameter]
+        // = [its force, the cell's, the cell's, its pressure, the cell's, the cell's].
+        let cell = b.cell_misses.values();
+        let per_kind = [
+            force_missed,
+            infeasible * u64::from(cell[1] > 0.0),
+            infeasible * u64::from(cell[2] > 0.0),
+            pressure_missed,
+            infeasible * u64::from(cell[4] > 0.0),
+            infeasible * u64::from(cell[5] > 0.0),
+        ];
+        for (count, x) in self.miss_counts.iter_mut().zip(per_kind) {
+            *count += x;
+        }
+        let mut search_first = b.pareto == ParetoSearch::First;
+        let (mut top_worst, mut miss_worst) = (self.top_threshold(), self.miss_threshold());
+        for k in 0..n {
+            if b.feasible[k] {
+                let search = match b.pareto {
+                    ParetoSearch::All => true,
+                    ParetoSearch::First => std::mem::take(&mut search_first),
+                    ParetoSearch::None => false,
+                };
+                if search || !(b.score[k] > top_worst) {
+                    self.keep_feasible(&b.rank_key(k), search, || make(k));
+                    top_worst = self.top_threshold();
+                }
+            } else if !(b.shortfall[k] > miss_worst) {
+                self.keep_infeasible(&b.miss_key(k), || make(k));
+                miss_worst = self.miss_threshold();
+            }
+        }
+    }
+
     #[inline]
-    fn feasible(&mut self, key: &RankKey, make: impl FnOnce() -> Candidate) {
-        self.offer_feasible(key, make);
+    fn feasible(&mut self, key: &RankKey, pareto: bool, make: impl FnOnce() -> Candidate) {
+        self.offer_feasible(key, pareto, make);
     }
     #[inline]
     fn infeasible(&mut self, key: &MissKey, make: impl FnOnce() -> Candidate) {
@@ -318,7 +498,7 @@ struct RankedAfter {
 
 impl Sink for RankedAfter {
     #[inline]
-    fn feasible(&mut self, key: &RankKey, make: impl FnOnce() -> Candidate) {
+    fn feasible(&mut self, key: &RankKey, _: bool, make: impl FnOnce() -> Candidate) {
         if rank_cmp(key, &self.after).is_gt() && self.top.admits_rank(key) {
             self.top.offer(make(), rank_order);
         }
@@ -327,7 +507,7 @@ impl Sink for RankedAfter {
     fn infeasible(&mut self, _: &MissKey, _: impl FnOnce() -> Candidate) {}
     fn candidate(&mut self, c: &Candidate, _cell: u64) {
         if c.feasible() && c.judged_finite() {
-            self.feasible(&RankKey::of(c), || c.clone());
+            self.feasible(&RankKey::of(c), true, || c.clone());
         }
     }
 }

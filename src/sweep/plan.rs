@@ -110,6 +110,10 @@ pub struct Plan<'a> {
     pub(crate) pressure_misses: Vec<f64>,
     /// See `pressure_misses`.
     pub(crate) pressure_relative: Vec<f64>,
+    /// Every pressure finite and at most `eval::BOUND` in magnitude.
+    pub(crate) pressures_bounded: bool,
+    /// The pressure axis does not decrease.
+    pub(crate) pressures_ascending: bool,
     /// One entry per (n, d/D_o), n slowest; empty for the thesis criterion.
     families: Vec<Option<Family>>,
 }
@@ -144,6 +148,8 @@ impl<'a> Plan<'a> {
             root_p: g.pressure_pa.iter().map(|p| p.max(0.0).sqrt()).collect(),
             pressure_misses,
             pressure_relative,
+            pressures_bounded: g.pressure_pa.iter().all(|p| p.abs() <= super::eval::BOUND),
+            pressures_ascending: g.pressure_pa.windows(2).all(|w| w[0] <= w[1]),
             families,
         }
     }

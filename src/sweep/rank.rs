@@ -34,7 +34,7 @@ pub fn score(c: &Candidate, objective: &Objective) -> f64 {
 
 /// The score from the metrics it is made of: free air m³, (charge) pressure Pa, rest length m,
 /// largest diameter m, smallest relative margin.
-#[inline]
+#[inline(always)]
 pub fn score_of(
     objective: &Objective,
     air_m3: f64,
@@ -49,28 +49,47 @@ pub fn score_of(
         Objective::Length => rest_length_m,
         Objective::Diameter => max_diameter_m,
         Objective::Margin => -margin,
-        Objective::Weights(ws) => ws
-            .iter()
-            .map(|(o, w)| {
-                let scale = match o {
-                    Objective::AirPerStroke => 1e-3,
-                    Objective::Pressure => 1e5,
-                    Objective::Length => 0.1,
-                    Objective::Diameter => 0.01,
-                    _ => 1.0,
-                };
-                let x = score_of(
-                    o,
-                    air_m3,
-                    pressure_pa,
-                    rest_length_m,
-                    max_diameter_m,
-                    margin,
-                );
-                w * x / scale
-            })
-            .sum(),
+        Objective::Weights(ws) => weighted(
+            ws,
+            air_m3,
+            pressure_pa,
+            rest_length_m,
+            max_diameter_m,
+            margin,
+        ),
     }
+}
+
+/// The `weights` score: Σ wᵢ · metricᵢ / scaleᵢ.
+#[inline(never)]
+fn weighted(
+    ws: &[(Objective, f64)],
+    air_m3: f64,
+    pressure_pa: f64,
+    rest_length_m: f64,
+    max_diameter_m: f64,
+    margin: f64,
+) -> f64 {
+    ws.iter()
+        .map(|(o, w)| {
+            let scale = match o {
+                Objective::AirPerStroke => 1e-3,
+                Objective::Pressure => 1e5,
+                Objective::Length => 0.1,
+                Objective::Diameter => 0.01,
+                _ => 1.0,
+            };
+            let x = score_of(
+                o,
+                air_m3,
+                pressure_pa,
+                rest_length_m,
+                max_diameter_m,
+                margin,
+            );
+            w * x / scale
+        })
+        .sum()
 }
 
 /// What the ranking and the Pareto test read of a feasible candidate: enough to decide whether
