@@ -98,10 +98,7 @@ fn case_01_non_finite_judged_quantities_are_never_feasible() {
 fn case_02_speed_search_goes_past_the_short_list() {
     let dir = TempDir::new("trust-speed");
     let text = spec_text("arm-prosthesis.toml")
-        .replace(
-            "objective = \"air_per_stroke\"",
-            "objective = \"pressure\"",
-        )
+        .replace("objective = \"air_per_stroke\"", "objective = \"pressure\"")
         .replace("shortlist = 40", "shortlist = 20");
     let spec = write(&dir.0, "press.toml", &text);
     // Before: the 20 lowest-pressure candidates were all too slow and nothing was ranked.
@@ -186,7 +183,9 @@ fn case_07_a_shard_never_lands_on_the_unsharded_result() {
         .success()
         .stdout(predicate::str::contains("partial result (shard 1/3)"));
     assert_eq!(std::fs::read(whole.join("candidates.csv")).unwrap(), before);
-    let shard = dir.0.join("bpm-out/thesis-concentric-example-fig-6-1-shard-1-of-3");
+    let shard = dir
+        .0
+        .join("bpm-out/thesis-concentric-example-fig-6-1-shard-1-of-3");
     let report = std::fs::read_to_string(shard.join("report.md")).unwrap();
     assert!(report.contains("Partial result: shard 1/3"), "{report}");
     assert!(!report.contains("No feasible design"));
@@ -223,7 +222,9 @@ fn case_08_outputs_never_replace_inputs() {
         ])
         .assert()
         .code(2)
-        .stderr(predicate::str::contains("is the same file as the input two.csv (--data)"));
+        .stderr(predicate::str::contains(
+            "is the same file as the input two.csv (--data)",
+        ));
     bpm()
         .current_dir(&dir.0)
         .args([
@@ -240,7 +241,10 @@ fn case_08_outputs_never_replace_inputs() {
         .assert()
         .code(2);
     assert_eq!(std::fs::read(&two).unwrap(), two_original);
-    assert!(!dir.0.join("m.toml").exists(), "a refused run wrote part of its result");
+    assert!(
+        !dir.0.join("m.toml").exists(),
+        "a refused run wrote part of its result"
+    );
     // predict --out onto its --data.
     let pts = write(
         &dir.0,
@@ -294,10 +298,13 @@ fn case_09_result_folders_of_others_are_refused() {
         }
         c.assert()
     };
-    sim(false).code(2).stderr(predicate::str::contains(
-        "holds the result of `bpm design`",
-    ));
-    assert_eq!(std::fs::read(d.join("summary.json")).unwrap(), summary_before);
+    sim(false)
+        .code(2)
+        .stderr(predicate::str::contains("holds the result of `bpm design`"));
+    assert_eq!(
+        std::fs::read(d.join("summary.json")).unwrap(),
+        summary_before
+    );
     // Another spec into the same folder is refused too.
     let other = write(
         &dir.0,
@@ -371,7 +378,10 @@ fn case_10_results_are_complete_or_absent() {
         .assert()
         .success();
     assert!(o.join("muscles/rank-3.toml").exists());
-    assert!(!o.join("muscles/rank-15.toml").exists(), "stale result survived");
+    assert!(
+        !o.join("muscles/rank-15.toml").exists(),
+        "stale result survived"
+    );
     // A folder that bpm did not write, holding a file named `charts`: refused, nothing written.
     let foreign = dir.0.join("foreign");
     std::fs::create_dir_all(&foreign).unwrap();
@@ -458,7 +468,9 @@ fn case_11_unbounded_grids_are_refused_with_an_estimate() {
         .timeout(std::time::Duration::from_secs(120))
         .assert()
         .code(2)
-        .stderr(predicate::str::contains("would take about").and(predicate::str::contains("--shard")));
+        .stderr(
+            predicate::str::contains("would take about").and(predicate::str::contains("--shard")),
+        );
     assert!(!dir.0.join("o").exists());
 }
 
@@ -558,7 +570,13 @@ fn case_14_quiet_threads_and_names_are_consistent() {
         .stderr(predicate::str::contains("--threads"));
     // The simulate error names every way to say what to simulate.
     bpm()
-        .args(["simulate", "--supply", "207kPa", "--inlet-area", "0.00258cm2"])
+        .args([
+            "simulate",
+            "--supply",
+            "207kPa",
+            "--inlet-area",
+            "0.00258cm2",
+        ])
         .assert()
         .code(2)
         .stderr(predicate::str::contains("--muscle").and(predicate::str::contains("--prototype")));
@@ -578,7 +596,12 @@ fn threads_do_not_change_results() {
             .assert()
             .success();
     }
-    for f in ["candidates.csv", "report.md", "sweep-state.json", ".bpm-result.json"] {
+    for f in [
+        "candidates.csv",
+        "report.md",
+        "sweep-state.json",
+        ".bpm-result.json",
+    ] {
         assert_eq!(
             std::fs::read(dir.0.join("1").join(f)).unwrap(),
             std::fs::read(dir.0.join("2").join(f)).unwrap(),
