@@ -31,7 +31,7 @@
 
 use super::candidate::{Candidate, Misses};
 use super::plan::{EDGE_MARGIN, Plan};
-use super::rank::score_of;
+use super::rank::{score_of, scores_of};
 use super::reference::{self, Stroke};
 use super::{ParetoSearch, Sink};
 use crate::model::force::{ForceBased, Motion};
@@ -440,10 +440,77 @@ fn concentric(plan: &Plan, cell: u64, m: &Muscle, s: &Stroke, sink: &mut impl Si
     // it is either on the front or dominated by a member, which then dominates them as well
     // (nothing enters the front in between). Only the first is searched for.
     let monotone = plan.pressures_ascending && v1 >= 0.0;
-    let mut cell_had_feasible = false;
     // Blocks of pressures: first every number of the block without a branch (structure of
     // arrays, so the compiler can use SIMD), then the sink takes the block at once.
-    let mut b = Block::default();
+    let cell_part = CellPart {
+        f_req,
+        motion,
+        rest_m,
+        max_d,
+        v0,
+        v1,
+        stroke_margin,
+        cell_feasible,
+        cell_finite,
+        cell_shortfall,
+        cell_misses,
+        bounded,
+        monotone,
+    };
+    BLOCKS.with_borrow_mut(|b| concentric_blocks(plan, cell, s, &cell_part, b, &make, sink));
+}
+
+/// What a concentric cell's blocks share.
+struct CellPart {
+    f_req: f64,
+    motion: Motion,
+    rest_m: f64,
+    max_d: f64,
+    v0: f64,
+    v1: f64,
+    stroke_margin: f64,
+    cell_feasible: bool,
+    cell_finite: bool,
+    cell_shortfall: f64,
+    cell_misses: Misses,
+    bounded: bool,
+    monotone: bool,
+}
+
+thread_local! {
+    /// One block per thread, reused by every cell (zeroing it per cell cost more than a small
+    /// cell's whole pressure loop).
+    static BLOCKS: std::cell::RefCell<Block> = std::cell::RefCell::new(Block::default());
+}
+
+/// The blocks of a concentric cell (see [`concentric`]).
+fn concentric_blocks(
+    plan: &Plan,
+    cell: u64,
+    s: &Stroke,
+    c: &CellPart,
+    b: &mut Block,
+    make: &dyn Fn(usize, f64) -> Candidate,
+    sink: &mut impl Sink,
+) {
+    let spec = plan.spec();
+    let np = spec.grid.pressure_pa.len() as u64;
+    let CellPart {
+        f_req,
+        motion,
+        rest_m,
+        max_d,
+        v0,
+        v1,
+        stroke_margin,
+        cell_feasible,
+        cell_finite,
+        cell_shortfall,
+        cell_misses,
+        bounded,
+        monotone,
+    } = *c;
+    let mut cell_had_feasible = false;
     let n = spec.grid.pressure_pa.len();
     for start in (0..n).step_by(BLOCK) {
         let len = BLOCK.min(n - start);
@@ -452,27 +519,34 @@ fn concentric(plan: &Plan, cell: u64, m: &Muscle, s: &Stroke, sink: &mut impl Si
         let roots = &plan.root_p[range.clone()];
         let p_miss = &plan.pressure_misses[range.clone()];
         let p_rel = &plan.pressure_relative[range];
+        // For a finite candidate no operand below is NaN and none is −0.0 (misses are +0.0 or
+        // positive, margins (x − x_req)/x_req are +0.0 when x = x_req), so a compare-and-select
+        // gives exactly f64::max / f64::min, without their NaN handling. A non-finite candidate's
+        // numbers here are never used (it is built and judged whole).
+        let max = |a: f64, b: f64| if a > b { a } else { b };
+        let min = |a: f64, b: f64| if a < b { a } else { b };
         for k in 0..len {
             let (p, root) = (ps[k], roots[k]);
             let force_n = s.judged.force_with_root(p, root, motion);
             let force_miss = short_of(f_req, force_n);
             let force_margin = (force_n - f_req) / f_req;
-            let air = free_air(v0, v1, p);
-            let margin = force_margin.min(stroke_margin);
             b.force[k] = force_n;
             b.feasible[k] = (force_miss == 0.0) & (p_miss[k] == 0.0) & cell_feasible;
             b.force_miss[k] = force_miss;
-            b.air[k] = air;
+            b.air[k] = free_air(v0, v1, p);
             b.force_margin[k] = force_margin;
-            b.margin[k] = margin;
-            b.shortfall[k] = (force_miss / f_req).max(p_rel[k]).max(cell_shortfall);
+            b.margin[k] = min(force_margin, stroke_margin);
+            b.shortfall[k] = max(max(force_miss / f_req, p_rel[k]), cell_shortfall);
         }
-        // Scores in a loop of their own: the objective's match is invariant, so this loop is
-        // unswitched and the one above stays free of branches.
-        let objective = &spec.objective;
-        for k in 0..len {
-            b.score[k] = score_of(objective, b.air[k], ps[k], rest_m, max_d, b.margin[k]);
-        }
+        scores_of(
+            &spec.objective,
+            &b.air[..len],
+            ps,
+            rest_m,
+            max_d,
+            &b.margin[..len],
+            &mut b.score[..len],
+        );
         let all_finite = if bounded {
             cell_finite
         } else {
@@ -487,8 +561,7 @@ fn concentric(plan: &Plan, cell: u64, m: &Muscle, s: &Stroke, sink: &mut impl Si
                     && s.at_rest.force_with_root(p, root, motion).is_finite()
             })
         };
-        let forces = b.force;
-        let make_k = |k: usize| make(start + k, forces[k]);
+        let make_k = |k: usize| make(start + k, b.force[k]);
         if all_finite {
             let pareto = if !monotone {
                 ParetoSearch::All

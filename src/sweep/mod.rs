@@ -330,13 +330,35 @@ impl Sink for SweepState {
     /// The block's counts at once; only the candidates whose score or shortfall reaches the worst
     /// member of a list (or that the Pareto front must be searched for) go to the exact tests.
     fn block(&mut self, b: &Block, make: &dyn Fn(usize) -> Candidate) {
+        // One length for every slice: no bounds checks in the loop.
         let n = b.len();
+        let (fe, sc, sh) = (&b.feasible[..n], &b.score[..n], &b.shortfall[..n]);
+        let (fm, pm) = (&b.force_miss[..n], &b.pressure_miss[..n]);
         let (mut feasible, mut force_missed, mut pressure_missed) = (0u64, 0u64, 0u64);
+        let mut search_first = b.pareto == ParetoSearch::First;
+        let (mut top_worst, mut miss_worst) = (self.top_threshold(), self.miss_threshold());
         for k in 0..n {
-            let f = b.feasible[k];
-            feasible += u64::from(f);
-            force_missed += u64::from(!f & (b.force_miss[k] > 0.0));
-            pressure_missed += u64::from(!f & (b.pressure_miss[k] > 0.0));
+            if fe[k] {
+                feasible += 1;
+                let search = match b.pareto {
+                    ParetoSearch::All => true,
+                    ParetoSearch::First => std::mem::take(&mut search_first),
+                    ParetoSearch::None => false,
+                };
+                // A score above the worst kept one cannot enter the top list (the exact test
+                // decides the rest; a NaN goes to it too).
+                if search || !(sc[k] > top_worst) {
+                    self.keep_feasible(&b.rank_key(k), search, || make(k));
+                    top_worst = self.top_threshold();
+                }
+            } else {
+                force_missed += u64::from(fm[k] > 0.0);
+                pressure_missed += u64::from(pm[k] > 0.0);
+                if !(sh[k] > miss_worst) {
+                    self.keep_infeasible(&b.miss_key(k), || make(k));
+                    miss_worst = self.miss_threshold();
+                }
+            }
         }
         let infeasible = n as u64 - feasible;
         self.evaluated += n as u64;
@@ -355,27 +377,8 @@ impl Sink for SweepState {
         for (count, x) in self.miss_counts.iter_mut().zip(per_kind) {
             *count += x;
         }
-        let mut search_first = b.pareto == ParetoSearch::First;
-        let (mut top_worst, mut miss_worst) = (self.top_threshold(), self.miss_threshold());
-        for k in 0..n {
-            if b.feasible[k] {
-                let search = match b.pareto {
-                    ParetoSearch::All => true,
-                    ParetoSearch::First => std::mem::take(&mut search_first),
-                    ParetoSearch::None => false,
-                };
-                if search || !(b.score[k] > top_worst) {
-                    self.keep_feasible(&b.rank_key(k), search, || make(k));
-                    top_worst = self.top_threshold();
-                }
-            } else if !(b.shortfall[k] > miss_worst) {
-                self.keep_infeasible(&b.miss_key(k), || make(k));
-                miss_worst = self.miss_threshold();
-            }
-        }
     }
 
-    #[inline]
     fn feasible(&mut self, key: &RankKey, pareto: bool, make: impl FnOnce() -> Candidate) {
         self.offer_feasible(key, pareto, make);
     }

@@ -60,6 +60,43 @@ pub fn score_of(
     }
 }
 
+/// [`score_of`] for a block of candidates of one cell (rest length and largest diameter shared),
+/// with the objective's choice made once for the block: `out[k]` = score_of(objective, air[k],
+/// pressure[k], rest, diameter, margin[k]).
+pub fn scores_of(
+    objective: &Objective,
+    air_m3: &[f64],
+    pressure_pa: &[f64],
+    rest_length_m: f64,
+    max_diameter_m: f64,
+    margin: &[f64],
+    out: &mut [f64],
+) {
+    match objective {
+        Objective::AirPerStroke => out.copy_from_slice(air_m3),
+        Objective::Pressure => out.copy_from_slice(pressure_pa),
+        Objective::Length => out.fill(rest_length_m),
+        Objective::Diameter => out.fill(max_diameter_m),
+        Objective::Margin => {
+            for (o, m) in out.iter_mut().zip(margin) {
+                *o = -m;
+            }
+        }
+        Objective::Weights(_) => {
+            for k in 0..out.len() {
+                out[k] = score_of(
+                    objective,
+                    air_m3[k],
+                    pressure_pa[k],
+                    rest_length_m,
+                    max_diameter_m,
+                    margin[k],
+                );
+            }
+        }
+    }
+}
+
 /// The `weights` score: Σ wᵢ · metricᵢ / scaleᵢ.
 #[inline(never)]
 fn weighted(
