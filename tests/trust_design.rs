@@ -448,15 +448,16 @@ fn case_11_unbounded_grids_are_refused_with_an_estimate() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains("candidates").and(predicate::str::contains("10^12")));
-    // Under 10^12 candidates but far beyond the run-time bound: refused with the estimate.
+    // Under 10^12 candidates (9·10^11) but far beyond the run-time bound at any plausible speed
+    // (even 100 M/s would take 2.5 h): refused with the estimate.
     let slow = spec_text("thesis-isometric.toml");
     let slow = slow
         .lines()
         .map(|l| {
             if l.starts_with("d_o") {
-                "d_o = { from = \"1 cm\", to = \"3 cm\", steps = 100000 }".to_string()
+                "d_o = { from = \"1 cm\", to = \"3 cm\", steps = 10000000 }".to_string()
             } else if l.starts_with("pressure") {
-                "pressure = { from = \"100 kPa\", to = \"200 kPa\", steps = 100 }".to_string()
+                "pressure = { from = \"100 kPa\", to = \"200 kPa\", steps = 1000 }".to_string()
             } else if l.starts_with("n =") {
                 "n = { from = 1, to = 10 }".to_string()
             } else {

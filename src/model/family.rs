@@ -71,6 +71,21 @@ impl MuscleFamily {
     /// The candidate with `turns` revolutions, original diameter `d_o_m` (m) and fixture `end_m`
     /// (m).
     pub fn build(&self, turns: f64, d_o_m: f64, end_m: f64) -> Result<Muscle, ModelError> {
+        let m = self.build_unchecked(turns, d_o_m, end_m)?;
+        m.validate()?;
+        Ok(m)
+    }
+
+    /// [`MuscleFamily::build`] without the range checks of [`Muscle::validate`] (still an error
+    /// when the fixture is too wide for a cone generator). Every length of the frustum geometry
+    /// of the family (L_y, D_90, d, L_z) is proportional to D_o at given n and d/D_o, so the sweep
+    /// uses this to find the reachable braid angles of (n, d/D_o) once, at any D_o.
+    pub fn build_unchecked(
+        &self,
+        turns: f64,
+        d_o_m: f64,
+        end_m: f64,
+    ) -> Result<Muscle, ModelError> {
         let t = &self.template;
         let mut braid = t.braid.clone();
         braid.turns = turns;
@@ -80,7 +95,12 @@ impl MuscleFamily {
         bladder.diameter_m = d_o_m * t.bladder.diameter_m / t.braid.original_diameter_m();
         bladder.length_m = braid.original_length_m();
         let cone = default_cone_generator(&braid, end_m)? * self.cone_ratio;
-        Muscle::new(braid, bladder, end_m, cone)
+        Ok(Muscle {
+            braid,
+            bladder,
+            end_diameter_m: end_m,
+            cone_generator_m: cone,
+        })
     }
 }
 
@@ -119,7 +139,10 @@ mod tests {
         for i in 1..=50 {
             let d = 0.0075 + i as f64 * 1e-4;
             let x = js(d);
-            assert!(x < prev && prev - x < 0.1f64.to_radians(), "{d}: {prev} → {x}");
+            assert!(
+                x < prev && prev - x < 0.1f64.to_radians(),
+                "{d}: {prev} → {x}"
+            );
             prev = x;
         }
     }

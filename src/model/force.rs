@@ -355,12 +355,35 @@ pub struct Prepared {
 }
 
 impl Prepared {
+    /// Are the coefficients of [`Prepared::force`] finite and at most `limit` in magnitude? With
+    /// `limit` = 10⁵⁰ and |P| ≤ 10⁵⁰ no term of the force can overflow, so the force is finite at
+    /// every such pressure (a sweep then checks finiteness once per cell).
+    pub fn bounded(&self, limit: f64) -> bool {
+        [
+            self.hoop_per_pa,
+            self.hoop_bladder_n,
+            self.area_p_m2,
+            self.long_bladder_n,
+            self.contact_area_per_sqrt_pa,
+            self.mu_s,
+        ]
+        .iter()
+        .all(|x| x.abs() <= limit)
+    }
+
     /// (hoop N T_h cos θ, longitudinal F_l, friction f_s) at gauge pressure `p_pa`, N.
     #[inline]
     pub fn terms(&self, p_pa: f64) -> (f64, f64, f64) {
+        self.terms_with_root(p_pa, p_pa.max(0.0).sqrt())
+    }
+
+    /// [`Prepared::terms`] given `root_p` = √max(P, 0) (a sweep computes the roots of its
+    /// pressure axis once).
+    #[inline(always)]
+    pub fn terms_with_root(&self, p_pa: f64, root_p: f64) -> (f64, f64, f64) {
         let hoop = self.hoop_per_pa * p_pa - self.hoop_bladder_n;
         let longitudinal = p_pa * self.area_p_m2 - self.long_bladder_n;
-        let contact = self.contact_area_per_sqrt_pa * p_pa.max(0.0).sqrt();
+        let contact = self.contact_area_per_sqrt_pa * root_p;
         let friction = self.mu_s * (p_pa * contact + longitudinal.max(0.0));
         (hoop, longitudinal, friction)
     }
@@ -368,7 +391,13 @@ impl Prepared {
     /// Net muscle force at gauge pressure `p_pa` (Pa), N.
     #[inline]
     pub fn force(&self, p_pa: f64, motion: Motion) -> f64 {
-        let (hoop, longitudinal, friction) = self.terms(p_pa);
+        self.force_with_root(p_pa, p_pa.max(0.0).sqrt(), motion)
+    }
+
+    /// [`Prepared::force`] given `root_p` = √max(P, 0): the same number.
+    #[inline(always)]
+    pub fn force_with_root(&self, p_pa: f64, root_p: f64, motion: Motion) -> f64 {
+        let (hoop, longitudinal, friction) = self.terms_with_root(p_pa, root_p);
         hoop - longitudinal + motion.sign() * friction
     }
 }
