@@ -334,21 +334,26 @@ impl Sink for SweepState {
         let n = b.len();
         let (fe, sc, sh) = (&b.feasible[..n], &b.score[..n], &b.shortfall[..n]);
         let (fm, pm) = (&b.force_miss[..n], &b.pressure_miss[..n]);
+        // The Pareto front is searched for every feasible candidate, the first, or none. The
+        // first is taken before the others (they are infeasible before it, and the two lists do
+        // not depend on each other).
+        let all = b.pareto == ParetoSearch::All;
+        let mut first = n;
+        if b.pareto == ParetoSearch::First
+            && let Some(k) = fe.iter().position(|&f| f)
+        {
+            self.keep_feasible(&b.rank_key(k), true, || make(k));
+            first = k;
+        }
         let (mut feasible, mut force_missed, mut pressure_missed) = (0u64, 0u64, 0u64);
-        let mut search_first = b.pareto == ParetoSearch::First;
         let (mut top_worst, mut miss_worst) = (self.top_threshold(), self.miss_threshold());
         for k in 0..n {
             if fe[k] {
                 feasible += 1;
-                let search = match b.pareto {
-                    ParetoSearch::All => true,
-                    ParetoSearch::First => std::mem::take(&mut search_first),
-                    ParetoSearch::None => false,
-                };
                 // A score above the worst kept one cannot enter the top list (the exact test
                 // decides the rest; a NaN goes to it too).
-                if search || !(sc[k] > top_worst) {
-                    self.keep_feasible(&b.rank_key(k), search, || make(k));
+                if all || (k != first && !(sc[k] > top_worst)) {
+                    self.keep_feasible(&b.rank_key(k), all, || make(k));
                     top_worst = self.top_threshold();
                 }
             } else {
