@@ -443,14 +443,15 @@ fn case_11_unbounded_grids_are_refused_with_an_estimate() {
         .code(2)
         .stderr(predicate::str::contains("candidates").and(predicate::str::contains("10^12")));
     // Under 10^12 candidates but far beyond the run-time bound: refused with the estimate.
+    // (9·10^10 isometric candidates: some 25 hours at the 1 M/s of the fast sweep, issue 11.)
     let slow = spec_text("thesis-isometric.toml");
     let slow = slow
         .lines()
         .map(|l| {
             if l.starts_with("d_o") {
-                "d_o = { from = \"1 cm\", to = \"3 cm\", steps = 100000 }".to_string()
+                "d_o = { from = \"1 cm\", to = \"3 cm\", steps = 1000000 }".to_string()
             } else if l.starts_with("pressure") {
-                "pressure = { from = \"100 kPa\", to = \"200 kPa\", steps = 100 }".to_string()
+                "pressure = { from = \"100 kPa\", to = \"200 kPa\", steps = 1000 }".to_string()
             } else if l.starts_with("n =") {
                 "n = { from = 1, to = 10 }".to_string()
             } else {

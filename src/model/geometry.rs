@@ -512,6 +512,45 @@ mod tests {
     }
 
     #[test]
+    fn newton_inverse_agrees_with_brent() {
+        // Over braids, fixtures and lengths across the whole reachable range, the Newton solver
+        // of the sweep and the Brent solver (10⁻¹³ rad) agree to 10⁻¹² rad.
+        for (n, d_o, d) in [
+            (1.0, 0.005, 0.003),
+            (2.0, 0.019, 0.013),
+            (3.0, 0.0144, 0.02),
+            (6.0, 0.025, 0.01),
+            (10.0, 0.01, 0.012),
+        ] {
+            let m = Muscle::doumit_pet(n, d_o, d, d_o).unwrap();
+            let (lo, hi) = frustum_angle_range(&m).unwrap();
+            let f = Frustum::new(&m);
+            for i in 1..40 {
+                let t = lo + (hi - lo) * i as f64 / 40.0;
+                let target = f.length(t).unwrap().0;
+                let brent = frustum_angle_at_length_within(&m, target, (lo, hi)).unwrap();
+                let guess = lo + (hi - lo) * 0.5;
+                let newton = f.angle_at_length(target, lo, hi, guess).unwrap();
+                assert!(
+                    (newton - brent).abs() <= 1e-12,
+                    "n = {n}, D_o = {d_o}, θ = {t}: {newton} against {brent}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn length_is_the_shape_length() {
+        let m = n2();
+        let f = Frustum::new(&m);
+        for deg in [13.0, 20.0, 40.0, 60.0, 77.0] {
+            let t = f64::to_radians(deg);
+            let s = f.shape(t).unwrap();
+            assert_eq!(f.length(t), Some((s.length_m, s.dlength_dtheta)));
+        }
+    }
+
+    #[test]
     fn inverse_recovers_the_angle_and_reports_the_range() {
         let m = n2();
         let s = frustum_shape(&m, 0.6).unwrap();

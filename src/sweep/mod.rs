@@ -315,6 +315,12 @@ impl Block<'_> {
     }
 }
 
+/// `x` is not above `t` (true for a NaN, so that the exact test sees it).
+#[inline(always)]
+fn not_above(x: f64, t: f64) -> bool {
+    !matches!(x.partial_cmp(&t), Some(std::cmp::Ordering::Greater))
+}
+
 /// The last (worst) member's `field` of a full list, ∞ while it has room (−∞ for a list of
 /// capacity 0).
 #[inline]
@@ -352,14 +358,14 @@ impl Sink for SweepState {
                 feasible += 1;
                 // A score above the worst kept one cannot enter the top list (the exact test
                 // decides the rest; a NaN goes to it too).
-                if all || (k != first && !(sc[k] > top_worst)) {
+                if all || (k != first && not_above(sc[k], top_worst)) {
                     self.keep_feasible(&b.rank_key(k), all, || make(k));
                     top_worst = self.top_threshold();
                 }
             } else {
                 force_missed += u64::from(fm[k] > 0.0);
                 pressure_missed += u64::from(pm[k] > 0.0);
-                if !(sh[k] > miss_worst) {
+                if not_above(sh[k], miss_worst) {
                     self.keep_infeasible(&b.miss_key(k), || make(k));
                     miss_worst = self.miss_threshold();
                 }
