@@ -45,26 +45,6 @@ objective = "length"
     )
 }
 
-/// `bpm simulate --quiet` of the thesis prototype for `duration` into `out`.
-fn simulate(duration: &str, out: &Path) -> assert_cmd::Command {
-    let mut c = bpm();
-    c.args([
-        "simulate",
-        "--quiet",
-        "--prototype",
-        "n2_D1.9_E1.3_B2.0",
-        "--supply",
-        "207kPa",
-        "--inlet-area",
-        "0.00258cm2",
-        "--duration",
-        duration,
-        "--out",
-    ])
-    .arg(out);
-    c
-}
-
 fn summary(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
@@ -298,7 +278,21 @@ fn case_09_result_folders_of_others_are_refused() {
         .success();
     let summary_before = std::fs::read(d.join("summary.json")).unwrap();
     let sim = |force: bool| {
-        let mut c = simulate("2 s", &d);
+        let mut c = bpm();
+        c.args([
+            "simulate",
+            "--quiet",
+            "--prototype",
+            "n2_D1.9_E1.3_B2.0",
+            "--supply",
+            "207kPa",
+            "--inlet-area",
+            "0.00258cm2",
+            "--duration",
+            "2 s",
+            "--out",
+        ])
+        .arg(&d);
         if force {
             c.arg("--force");
         }
@@ -448,14 +442,14 @@ fn case_11_unbounded_grids_are_refused_with_an_estimate() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains("candidates").and(predicate::str::contains("10^12")));
-    // Under 10^12 candidates (9·10^11) but far beyond the run-time bound at any plausible speed
-    // (even 100 M/s would take 2.5 h): refused with the estimate.
+    // Under 10^12 candidates but far beyond the run-time bound: refused with the estimate.
+    // (9·10^10 isometric candidates: some 25 hours at the 1 M/s of the fast sweep, issue 11.)
     let slow = spec_text("thesis-isometric.toml");
     let slow = slow
         .lines()
         .map(|l| {
             if l.starts_with("d_o") {
-                "d_o = { from = \"1 cm\", to = \"3 cm\", steps = 10000000 }".to_string()
+                "d_o = { from = \"1 cm\", to = \"3 cm\", steps = 1000000 }".to_string()
             } else if l.starts_with("pressure") {
                 "pressure = { from = \"100 kPa\", to = \"200 kPa\", steps = 1000 }".to_string()
             } else if l.starts_with("n =") {
@@ -542,7 +536,21 @@ fn case_14_quiet_threads_and_names_are_consistent() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains("candidate"));
-    simulate("1 s", &dir.0.join("s"))
+    bpm()
+        .args([
+            "simulate",
+            "--quiet",
+            "--prototype",
+            "n2_D1.9_E1.3_B2.0",
+            "--supply",
+            "207kPa",
+            "--inlet-area",
+            "0.00258cm2",
+            "--duration",
+            "1 s",
+            "--out",
+        ])
+        .arg(dir.0.join("s"))
         .assert()
         .success()
         .stderr(predicate::str::is_empty());

@@ -315,6 +315,12 @@ impl Block<'_> {
     }
 }
 
+/// `x` is not above `t` (true for a NaN, so that the exact test sees it).
+#[inline(always)]
+fn not_above(x: f64, t: f64) -> bool {
+    !matches!(x.partial_cmp(&t), Some(std::cmp::Ordering::Greater))
+}
+
 /// The last (worst) member's `field` of a full list, ∞ while it has room (−∞ for a list of
 /// capacity 0).
 #[inline]
@@ -334,27 +340,32 @@ impl Sink for SweepState {
         let n = b.len();
         let (fe, sc, sh) = (&b.feasible[..n], &b.score[..n], &b.shortfall[..n]);
         let (fm, pm) = (&b.force_miss[..n], &b.pressure_miss[..n]);
+        // The Pareto front is searched for every feasible candidate, the first, or none. The
+        // first is taken before the others (they are infeasible before it, and the two lists do
+        // not depend on each other).
+        let all = b.pareto == ParetoSearch::All;
+        let mut first = n;
+        if b.pareto == ParetoSearch::First
+            && let Some(k) = fe.iter().position(|&f| f)
+        {
+            self.keep_feasible(&b.rank_key(k), true, || make(k));
+            first = k;
+        }
         let (mut feasible, mut force_missed, mut pressure_missed) = (0u64, 0u64, 0u64);
-        let mut search_first = b.pareto == ParetoSearch::First;
         let (mut top_worst, mut miss_worst) = (self.top_threshold(), self.miss_threshold());
         for k in 0..n {
             if fe[k] {
                 feasible += 1;
-                let search = match b.pareto {
-                    ParetoSearch::All => true,
-                    ParetoSearch::First => std::mem::take(&mut search_first),
-                    ParetoSearch::None => false,
-                };
                 // A score above the worst kept one cannot enter the top list (the exact test
                 // decides the rest; a NaN goes to it too).
-                if search || sc[k].partial_cmp(&top_worst) != Some(std::cmp::Ordering::Greater) {
-                    self.keep_feasible(&b.rank_key(k), search, || make(k));
+                if all || (k != first && not_above(sc[k], top_worst)) {
+                    self.keep_feasible(&b.rank_key(k), all, || make(k));
                     top_worst = self.top_threshold();
                 }
             } else {
                 force_missed += u64::from(fm[k] > 0.0);
                 pressure_missed += u64::from(pm[k] > 0.0);
-                if sh[k].partial_cmp(&miss_worst) != Some(std::cmp::Ordering::Greater) {
+                if not_above(sh[k], miss_worst) {
                     self.keep_infeasible(&b.miss_key(k), || make(k));
                     miss_worst = self.miss_threshold();
                 }
