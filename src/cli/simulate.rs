@@ -193,8 +193,8 @@ fn sim_error(e: crate::model::dynamics::SimError, args: &SimulateArgs) -> CliErr
         None => format!("--duration {}", args.duration),
     };
     let flag = match &e {
-        E::Model(_) => return CliError::Internal(e.into()),
-        E::Input(_) | E::CannotLift { .. } => return input(e),
+        // A model error here comes from the muscle the user gave (a file or a code): bad input.
+        E::Model(_) | E::Input(_) | E::CannotLift { .. } => return input(e),
         E::TooManySamples { .. } => given("sample-interval", &args.sample_interval),
         E::TooLong { .. } => schedule(),
         E::DeflatedLength { .. } => match &args.deflated_length {
