@@ -45,6 +45,26 @@ objective = "length"
     )
 }
 
+/// `bpm simulate --quiet` of the thesis prototype for `duration` into `out`.
+fn simulate(duration: &str, out: &Path) -> assert_cmd::Command {
+    let mut c = bpm();
+    c.args([
+        "simulate",
+        "--quiet",
+        "--prototype",
+        "n2_D1.9_E1.3_B2.0",
+        "--supply",
+        "207kPa",
+        "--inlet-area",
+        "0.00258cm2",
+        "--duration",
+        duration,
+        "--out",
+    ])
+    .arg(out);
+    c
+}
+
 fn summary(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
@@ -278,21 +298,7 @@ fn case_09_result_folders_of_others_are_refused() {
         .success();
     let summary_before = std::fs::read(d.join("summary.json")).unwrap();
     let sim = |force: bool| {
-        let mut c = bpm();
-        c.args([
-            "simulate",
-            "--quiet",
-            "--prototype",
-            "n2_D1.9_E1.3_B2.0",
-            "--supply",
-            "207kPa",
-            "--inlet-area",
-            "0.00258cm2",
-            "--duration",
-            "2 s",
-            "--out",
-        ])
-        .arg(&d);
+        let mut c = simulate("2 s", &d);
         if force {
             c.arg("--force");
         }
@@ -536,21 +542,7 @@ fn case_14_quiet_threads_and_names_are_consistent() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains("candidate"));
-    bpm()
-        .args([
-            "simulate",
-            "--quiet",
-            "--prototype",
-            "n2_D1.9_E1.3_B2.0",
-            "--supply",
-            "207kPa",
-            "--inlet-area",
-            "0.00258cm2",
-            "--duration",
-            "1 s",
-            "--out",
-        ])
-        .arg(dir.0.join("s"))
+    simulate("1 s", &dir.0.join("s"))
         .assert()
         .success()
         .stderr(predicate::str::is_empty());
