@@ -516,16 +516,35 @@ pub fn render_spec_reporting(
 
 /// [`render_spec_reporting`], with each drawn chart for a page as well (its SVG drawn once, for
 /// the file and the page).
+///
+/// The charts are independent of each other, so they are drawn side by side on the thread pool
+/// the sweep used (idle by now), each on one thread, and collected in their fixed order: the
+/// files are the same bytes on any thread count. Drawing is the largest fixed cost of a design
+/// run (the four charts of `benches/specs/full-stroke-6.6m.toml`, SVG and PNG, take about 40 ms
+/// on one thread, next to a sweep of about 55 ms on two); the drawing of each chart stays
+/// sequential.
 pub fn render_spec_inline(
     spec: &DesignSpec,
     state: &SweepState,
     format: OutputFormat,
 ) -> Result<(Files, Vec<String>, Vec<InlineChart>), ChartError> {
+    use rayon::prelude::*;
     let mut files = Vec::new();
     let mut skipped = Vec::new();
     let mut inline = Vec::new();
-    for kind in ChartKind::for_spec(spec, state) {
-        match Chart::for_spec(kind, spec, state).and_then(|c| c.render_framed(CHART_DIR, format)) {
+    // The charts' data first (a millisecond or two; the sweep state is not `Sync`), then the
+    // drawing.
+    let charts: Vec<_> = ChartKind::for_spec(spec, state)
+        .into_iter()
+        .map(|kind| Chart::for_spec(kind, spec, state))
+        .collect();
+    let drawn: Vec<_> = charts
+        .into_par_iter()
+        .with_max_len(1)
+        .map(|chart| chart.and_then(|c| c.render_framed(CHART_DIR, format)))
+        .collect();
+    for result in drawn {
+        match result {
             Ok((f, i)) => {
                 files.extend(f);
                 inline.push(i);
@@ -539,6 +558,17 @@ pub fn render_spec_inline(
         }
     }
     Ok((files, skipped, inline))
+}
+
+/// The PNG files (`charts/<name>.png`) of charts drawn for a page, drawn side by side as in
+/// [`render_spec_inline`], in the charts' order.
+pub fn render_pngs(charts: &[InlineChart]) -> Result<Files, ChartError> {
+    use rayon::prelude::*;
+    charts
+        .par_iter()
+        .with_max_len(1)
+        .map(|c| Ok((format!("{CHART_DIR}/{}.png", c.chart.name), c.chart.png()?)))
+        .collect()
 }
 
 /// Render one chart kind of a spec (an error when the kind does not apply to the spec's mode, or
