@@ -276,28 +276,28 @@ pub fn render(
     // The charts show the same ranking as candidates.csv (after any speed filter).
     let mut shown = st.clone();
     shown.top.items = ranked.clone();
-    let (mut charts, skipped, inline) =
-        crate::chart::render_spec_inline(spec, &shown, crate::chart::OutputFormat::Svg)?;
-    // The page and the reports need only the SVGs: they are rendered here while the pool draws
-    // the PNGs (the largest fixed cost of a design run).
-    let mut pngs = Ok(Vec::new());
-    let (report_md, html) = rayon::in_place_scope(|scope| {
-        scope.spawn(|_| pngs = crate::chart::render_pngs(&inline));
-        let report_md = design_md::render(spec, st, &speed, nearest.as_deref(), partial, &skipped);
-        let html = crate::report::html::render(&crate::report::html::design::DesignPage {
-            spec,
-            state: st,
-            speed: &speed,
-            verdict: &verdict,
-            info,
-            partial,
-            charts: &inline,
-            skipped: &skipped,
-            report_md: &report_md,
-        });
-        (report_md, html)
-    });
-    charts.extend(pngs?);
+    // The page and the reports are rendered here while the pool draws the PNGs.
+    let (charts, _, _, (report_md, html)) = crate::chart::render_spec_alongside(
+        spec,
+        &shown,
+        crate::chart::OutputFormat::Both,
+        |inline, skipped| {
+            let report_md =
+                design_md::render(spec, st, &speed, nearest.as_deref(), partial, skipped);
+            let html = crate::report::html::render(&crate::report::html::design::DesignPage {
+                spec,
+                state: st,
+                speed: &speed,
+                verdict: &verdict,
+                info,
+                partial,
+                charts: inline,
+                skipped,
+                report_md: &report_md,
+            });
+            (report_md, html)
+        },
+    )?;
     let mut files = vec![
         ("candidates.csv".to_string(), design_csv::render(ranked)),
         (

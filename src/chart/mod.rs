@@ -449,59 +449,106 @@ pub fn render_spec_reporting(
 
 /// [`render_spec_reporting`], with each drawn chart for a page as well (its SVG drawn once, for
 /// the file and the page).
-///
-/// The charts are independent of each other, so they are drawn side by side on the thread pool
-/// the sweep used (idle by now), each on one thread, and collected in their fixed order: the
-/// files are the same bytes on any thread count. Drawing is the largest fixed cost of a design
-/// run (the four charts of `benches/specs/full-stroke-6.6m.toml`, SVG and PNG, take about 40 ms
-/// on one thread, next to a sweep of about 55 ms on two); the drawing of each chart stays
-/// sequential.
 pub fn render_spec_inline(
     spec: &DesignSpec,
     state: &SweepState,
     format: OutputFormat,
 ) -> Result<(Files, Vec<String>, Vec<InlineChart>), ChartError> {
-    use rayon::prelude::*;
-    let mut files = Vec::new();
-    let mut skipped = Vec::new();
-    let mut inline = Vec::new();
-    // The charts' data first (a millisecond or two; the sweep state is not `Sync`), then the
-    // drawing.
-    let charts: Vec<_> = ChartKind::for_spec(spec, state)
-        .into_iter()
-        .map(|kind| Chart::for_spec(kind, spec, state))
-        .collect();
-    let drawn: Vec<_> = charts
-        .into_par_iter()
-        .with_max_len(1)
-        .map(|chart| chart.and_then(|c| c.render_framed(CHART_DIR, format)))
-        .collect();
-    for result in drawn {
-        match result {
-            Ok((f, i)) => {
-                files.extend(f);
-                inline.push(i);
-            }
-            Err(
-                e @ (ChartError::NoData(..)
-                | ChartError::NotApplicable { .. }
-                | ChartError::Model(_)),
-            ) => skipped.push(e.to_string()),
-            Err(e) => return Err(e),
-        }
-    }
+    let (files, skipped, inline, ()) = render_spec_alongside(spec, state, format, |_, _| ())?;
     Ok((files, skipped, inline))
 }
 
-/// The PNG files (`charts/<name>.png`) of charts drawn for a page, drawn side by side as in
-/// [`render_spec_inline`], in the charts' order.
-pub fn render_pngs(charts: &[InlineChart]) -> Result<Files, ChartError> {
+/// The charts left out of a run rather than failing it: nothing to draw for this spec, or a
+/// model that cannot be evaluated there (a failure of the drawing itself is an error).
+fn skippable(e: &ChartError) -> bool {
+    matches!(
+        e,
+        ChartError::NoData(..) | ChartError::NotApplicable { .. } | ChartError::Model(_)
+    )
+}
+
+/// [`render_spec_inline`], and `alongside` run on the calling thread with the page's charts and
+/// the skipped ones as soon as the SVGs are drawn (a design run renders its page and reports
+/// there).
+///
+/// Drawing is the largest fixed cost of a design run: the four charts of
+/// `benches/specs/full-stroke-6.6m.toml` take about 40 ms on one thread as SVG and PNG, next to
+/// a sweep of about 55 ms on two. The PNGs need no SVG and the page needs no PNG, so the PNGs are
+/// drawn on the thread pool the sweep used (idle by now), one chart per task, while this thread
+/// draws the SVGs and runs `alongside`. The charts' data is computed first, in order (a
+/// millisecond or two; the sweep state is not `Sync`), and every result is collected in the
+/// charts' fixed order, so the files are the same bytes on any thread count. The drawing of each
+/// chart stays sequential. Files: the SVGs, then the PNGs, each in chart order.
+pub fn render_spec_alongside<T>(
+    spec: &DesignSpec,
+    state: &SweepState,
+    format: OutputFormat,
+    alongside: impl FnOnce(&[InlineChart], &[String]) -> T,
+) -> Result<(Files, Vec<String>, Vec<InlineChart>, T), ChartError> {
     use rayon::prelude::*;
-    charts
-        .par_iter()
-        .with_max_len(1)
-        .map(|c| Ok((format!("{CHART_DIR}/{}.png", c.chart.name), c.chart.png()?)))
-        .collect()
+    // Each chart, or why it is left out.
+    let mut charts: Vec<Result<Chart, String>> = Vec::new();
+    for kind in ChartKind::for_spec(spec, state) {
+        match Chart::for_spec(kind, spec, state) {
+            Ok(c) => charts.push(Ok(c)),
+            Err(e) if skippable(&e) => charts.push(Err(e.to_string())),
+            Err(e) => return Err(e),
+        }
+    }
+    let drawable: Vec<&Chart> = charts.iter().filter_map(|c| c.as_ref().ok()).collect();
+    let mut pngs: Vec<Result<Vec<u8>, ChartError>> = Vec::new();
+    let mut files = Vec::new();
+    let mut skipped = Vec::new();
+    let mut inline = Vec::new();
+    let done = rayon::in_place_scope(|scope| {
+        if format.png() {
+            let (drawable, pngs) = (&drawable, &mut pngs);
+            scope.spawn(move |_| {
+                *pngs = drawable
+                    .par_iter()
+                    .with_max_len(1)
+                    .map(|c| c.png())
+                    .collect();
+            });
+        }
+        for chart in &charts {
+            let c = match chart {
+                Ok(c) => c,
+                Err(why) => {
+                    skipped.push(why.clone());
+                    continue;
+                }
+            };
+            match c.svg_framed() {
+                Ok((svg, panels)) => {
+                    if format.svg() {
+                        files.push((
+                            format!("{CHART_DIR}/{}.svg", c.name),
+                            svg.clone().into_bytes(),
+                        ));
+                    }
+                    inline.push(InlineChart {
+                        chart: c.clone(),
+                        svg,
+                        panels,
+                    });
+                }
+                Err(e) if skippable(&e) => skipped.push(e.to_string()),
+                Err(e) => return Err(e),
+            }
+        }
+        Ok(alongside(&inline, &skipped))
+    });
+    let out = done?;
+    // A chart whose SVG was drawn has its PNG (the same drawing on another backend); one whose SVG
+    // was skipped has none.
+    let drawn_names: Vec<&str> = inline.iter().map(|c| c.chart.name.as_str()).collect();
+    for (c, png) in drawable.iter().zip(pngs) {
+        if drawn_names.contains(&c.name.as_str()) {
+            files.push((format!("{CHART_DIR}/{}.png", c.name), png?));
+        }
+    }
+    Ok((files, skipped, inline, out))
 }
 
 /// Render one chart kind of a spec (an error when the kind does not apply to the spec's mode, or
