@@ -256,19 +256,7 @@ pub fn render(
         }
     };
     let ranked = &speed.ranked;
-    let verdict = match (partial, ranked.first()) {
-        (Some(shard), _) => Verdict::Partial {
-            shard,
-            feasible: st.feasible,
-        },
-        (None, Some(best)) => Verdict::Best(Box::new(best.clone())),
-        (None, None) => Verdict::Infeasible(
-            nearest
-                .clone()
-                .or_else(|| design_md::speed_verdict(&speed))
-                .unwrap_or_else(|| "no candidate meets every requirement".into()),
-        ),
-    };
+    let verdict = verdict_of(partial, st, &speed, nearest.as_deref());
     let verdict_text = match &verdict {
         Verdict::Best(_) => None,
         v => Some(v.line()),
@@ -315,6 +303,48 @@ pub fn render(
             serde_json::to_string(state_file).expect("state serialises") + "\n",
         ),
     ];
+    files.extend(muscle_files(spec, ranked));
+    let mut files: Vec<(String, Vec<u8>)> = files
+        .into_iter()
+        .map(|(p, t)| (p, t.into_bytes()))
+        .collect();
+    files.extend(charts);
+    Ok(Rendered {
+        files,
+        verdict,
+        candidates: speed.ranked.clone(),
+        pareto: st.pareto.items.clone(),
+        misses: st.misses.items.clone(),
+    })
+}
+
+/// A run's verdict: partial for a shard, else its best candidate, else why nothing is feasible
+/// (the nearest miss's sentence, else the speed requirement's).
+fn verdict_of(
+    partial: Option<Shard>,
+    st: &SweepState,
+    speed: &sweep::speed::SpeedOutcome,
+    nearest: Option<&str>,
+) -> Verdict {
+    match (partial, speed.ranked.first()) {
+        (Some(shard), _) => Verdict::Partial {
+            shard,
+            feasible: st.feasible,
+        },
+        (None, Some(best)) => Verdict::Best(Box::new(best.clone())),
+        (None, None) => Verdict::Infeasible(
+            nearest
+                .map(str::to_string)
+                .or_else(|| design_md::speed_verdict(speed))
+                .unwrap_or_else(|| "no candidate meets every requirement".into()),
+        ),
+    }
+}
+
+/// The `muscles/` files of a run: each ranked candidate as a muscle TOML (`rank-K.toml`), and
+/// with `[output] export` its simulator models and `exports.txt` (their fit errors).
+fn muscle_files(spec: &DesignSpec, ranked: &[Candidate]) -> Vec<(String, String)> {
+    let mut out = Vec::new();
     let mut export_lines: Vec<String> = Vec::new();
     for (i, c) in ranked.iter().enumerate() {
         let Ok(m) = spec.family.build(c.turns, c.d_o_m, c.end_diameter_m) else {
@@ -329,7 +359,7 @@ pub fn render(
             c.end_diameter_m * 100.0,
             c.pressure_pa / 1e3
         );
-        files.push((
+        out.push((
             format!("muscles/rank-{}.toml", i + 1),
             crate::muscle_file::to_toml(&m, &header),
         ));
@@ -349,7 +379,7 @@ pub fn render(
                 spec.force_motion,
             );
             for (suffix, bytes) in exported {
-                files.push((
+                out.push((
                     format!("muscles/rank-{}{suffix}", i + 1),
                     String::from_utf8(bytes).expect("exports are text"),
                 ));
@@ -358,23 +388,12 @@ pub fn render(
         }
     }
     if !spec.export.is_empty() {
-        files.push((
+        out.push((
             "muscles/exports.txt".to_string(),
             export_lines.join("\n") + "\n",
         ));
     }
-    let mut files: Vec<(String, Vec<u8>)> = files
-        .into_iter()
-        .map(|(p, t)| (p, t.into_bytes()))
-        .collect();
-    files.extend(charts);
-    Ok(Rendered {
-        files,
-        verdict,
-        candidates: speed.ranked.clone(),
-        pareto: st.pareto.items.clone(),
-        misses: st.misses.items.clone(),
-    })
+    out
 }
 
 /// Run a spec's sweep (or one shard of it) and render its outputs.
