@@ -1,8 +1,8 @@
 //! Requirement specs: the TOML a designer writes, validated into a typed [`DesignSpec`].
 //!
 //! Parsing happens in two steps, as ripgrep does with its flags: serde reads the raw TOML
-//! (structure, unknown keys, types), then the section validators (`validate.rs`) turn every value with a unit into SI and
-//! checks ranges and mode-specific keys. Every error carries the file, line and column of the
+//! (structure, unknown keys, types), then the section validators (`validate.rs`) turn every value
+//! with a unit into SI and check ranges and mode-specific keys. Every error carries the file, line and column of the
 //! offending value and an example of a right one; unknown keys suggest the nearest valid key.
 //!
 //! Pressures in specs are gauge (what a regulator shows). Every dimensional value is a string with
