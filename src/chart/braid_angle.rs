@@ -16,9 +16,12 @@ use super::{
     cm, force_at, kpa, linspace, longest_run, nice_max, pick_values, rank_name, sealed_pressure,
     trim, turns, until_negative, with_value,
 };
+use crate::model::Muscle;
 use crate::model::force::{ForceBased, Motion};
 use crate::model::geometry;
 use crate::spec::{CHARGE_ANGLE, Criterion, DesignSpec, Mode, MuscleFamily, THESIS_ANGLES};
+use crate::sweep::Candidate;
+use std::ops::Range;
 
 /// Everything the braid-angle chart is drawn from. Lengths m, pressures gauge Pa, angles rad.
 #[derive(Clone, Debug)]
@@ -101,6 +104,21 @@ impl BraidAngleParams {
                 why: "needs a candidate, and the sweep has none".into(),
             });
         };
+        let mut p = Self::for_candidate(spec, c, miss);
+        let m = spec.family.build(c.turns, c.d_o_m, c.end_diameter_m)?;
+        match (&spec.mode, spec.criterion) {
+            (Mode::Concentric { .. }, Criterion::Thesis) => p.thesis_criterion(c),
+            (Mode::Concentric { stroke_m, .. }, Criterion::FullStroke { rest_angle }) => {
+                p.full_stroke_criterion(&m, c, *stroke_m, rest_angle);
+            }
+            (Mode::Isometric { .. }, _) => p.isometric_criterion(spec, &m, c),
+        }
+        p.mark_lengths(&m, c);
+        Ok(p)
+    }
+
+    /// The chart of candidate `c` before its criterion's angles, marks and note are added.
+    fn for_candidate(spec: &DesignSpec, c: &Candidate, miss: bool) -> Self {
         let g = &spec.grid;
         let mut ns = if g.turns.len() >= 3 {
             pick_values(&g.turns, 8)
@@ -110,7 +128,7 @@ impl BraidAngleParams {
         ns = with_value(ns, c.turns);
         let pressures = with_value(spec_pressures(spec, 6), c.pressure_pa);
         let who = if miss { rank_name(0) } else { rank_name(1) };
-        let mut p = BraidAngleParams {
+        BraidAngleParams {
             title: format!(
                 "Braid-angle chart, {who}: D_o = {} cm, {}, d/D_o = {} — {}",
                 cm(c.d_o_m),
@@ -132,84 +150,76 @@ impl BraidAngleParams {
             force_marks: Vec::new(),
             length_marks: Vec::new(),
             note: String::new(),
-        };
-        let m = spec.family.build(c.turns, c.d_o_m, c.end_diameter_m)?;
-        let angle_at = |l: f64| geometry::frustum_angle_at_length(&m, l).ok();
-        match (&spec.mode, spec.criterion) {
-            (Mode::Concentric { .. }, Criterion::Thesis) => {
-                let (a, f, e) = THESIS_ANGLES;
-                p.references = vec![
-                    (a, "rest 20°".into()),
-                    (f, "force 30°".into()),
-                    (e, "contracted 40°".into()),
-                ];
-                p.force_marks.push((f, c.force_n));
-                p.note = format!(
-                    "Thesis criterion: stroke from 20° to 40°, force at 30° ({} N at {} kPa, ringed).",
-                    trim(c.force_n, 0),
-                    kpa(c.pressure_pa)
-                );
-            }
-            (Mode::Concentric { stroke_m, .. }, Criterion::FullStroke { rest_angle }) => {
-                p.references.push((
-                    rest_angle,
-                    format!("rest {}°", trim(rest_angle.to_degrees(), 1)),
-                ));
-                if let Some(t) = c.contracted_length_m.and_then(angle_at) {
-                    p.references
-                        .push((t, format!("end of stroke {}°", trim(t.to_degrees(), 1))));
-                    p.force_marks.push((t, c.force_n));
-                }
-                p.note = format!(
-                    "Full-stroke criterion: the {} cm stroke starts at {}°; the force is judged at its end ({} N at {} kPa, ringed).",
-                    trim(stroke_m * 100.0, 2),
-                    trim(rest_angle.to_degrees(), 1),
-                    trim(c.force_n, 0),
-                    kpa(c.pressure_pa)
-                );
-            }
-            (Mode::Isometric { .. }, _) => {
-                let lo = g
-                    .operating_angle
-                    .iter()
-                    .copied()
-                    .fold(f64::INFINITY, f64::min);
-                let hi = g
-                    .operating_angle
-                    .iter()
-                    .copied()
-                    .fold(f64::NEG_INFINITY, f64::max);
-                p.band = Some((lo, hi));
-                p.references.push((CHARGE_ANGLE, "charge 35°".into()));
-                p.sealed = Some((c.pressure_pa, spec.polytropic_index));
-                if let Some(t) = c.operating_length_m.and_then(angle_at) {
-                    p.force_marks.push((t, c.force_n));
-                }
-                p.note = format!(
-                    "Isometric: charged to {} kPa at 35° and sealed, operated over {}°–{}° (shaded); the sealed curve follows the constant gas mass.",
-                    kpa(c.pressure_pa),
-                    trim(lo.to_degrees(), 1),
-                    trim(hi.to_degrees(), 1)
-                );
-            }
         }
+    }
+
+    /// Concentric, thesis criterion: the 20°, 30° and 40° lines, the force ringed at 30°.
+    fn thesis_criterion(&mut self, c: &Candidate) {
+        self.references = thesis_references();
+        self.force_marks.push((THESIS_ANGLES.1, c.force_n));
+        self.note = format!(
+            "Thesis criterion: stroke from 20° to 40°, force at 30° ({} N at {} kPa, ringed).",
+            trim(c.force_n, 0),
+            kpa(c.pressure_pa)
+        );
+    }
+
+    /// Concentric, full-stroke criterion: the rest angle and the end of the stroke, ringed there.
+    fn full_stroke_criterion(&mut self, m: &Muscle, c: &Candidate, stroke_m: f64, rest_angle: f64) {
+        self.references.push((
+            rest_angle,
+            format!("rest {}°", trim(rest_angle.to_degrees(), 1)),
+        ));
+        if let Some(t) = c.contracted_length_m.and_then(|l| angle_at(m, l)) {
+            self.references
+                .push((t, format!("end of stroke {}°", trim(t.to_degrees(), 1))));
+            self.force_marks.push((t, c.force_n));
+        }
+        self.note = format!(
+            "Full-stroke criterion: the {} cm stroke starts at {}°; the force is judged at its end ({} N at {} kPa, ringed).",
+            trim(stroke_m * 100.0, 2),
+            trim(rest_angle.to_degrees(), 1),
+            trim(c.force_n, 0),
+            kpa(c.pressure_pa)
+        );
+    }
+
+    /// Isometric: the operating range shaded, the 35° charge, the sealed muscle drawn too.
+    fn isometric_criterion(&mut self, spec: &DesignSpec, m: &Muscle, c: &Candidate) {
+        let a = &spec.grid.operating_angle;
+        let lo = a.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = a.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        self.band = Some((lo, hi));
+        self.references.push((CHARGE_ANGLE, "charge 35°".into()));
+        self.sealed = Some((c.pressure_pa, spec.polytropic_index));
+        if let Some(t) = c.operating_length_m.and_then(|l| angle_at(m, l)) {
+            self.force_marks.push((t, c.force_n));
+        }
+        self.note = format!(
+            "Isometric: charged to {} kPa at 35° and sealed, operated over {}°–{}° (shaded); the sealed curve follows the constant gas mass.",
+            kpa(c.pressure_pa),
+            trim(lo.to_degrees(), 1),
+            trim(hi.to_degrees(), 1)
+        );
+    }
+
+    /// Rings on the length panel: at the first reference angle and at the judged length.
+    fn mark_lengths(&mut self, m: &Muscle, c: &Candidate) {
         if let Ok(s) =
-            geometry::frustum_shape(&m, p.references.first().map_or(THESIS_ANGLES.0, |r| r.0))
+            geometry::frustum_shape(m, self.references.first().map_or(THESIS_ANGLES.0, |r| r.0))
         {
-            p.length_marks.push((s.theta, s.length_m));
+            self.length_marks.push((s.theta, s.length_m));
         }
         if let Some(l) = c.contracted_length_m.or(c.operating_length_m)
-            && let Some(t) = angle_at(l)
+            && let Some(t) = angle_at(m, l)
         {
-            p.length_marks.push((t, l));
+            self.length_marks.push((t, l));
         }
-        Ok(p)
     }
 
     /// Figs. 6-2 / 6-3: D_o = `d_o_m`, n = 3, 100…300 kPa, lengths for n = 1…6, thesis angles,
     /// with the fixture ratio `ratio` (d/D_o).
     pub fn thesis(spec: &DesignSpec, d_o_m: f64, ratio: f64, fig: &str) -> Self {
-        let (a, f, e) = THESIS_ANGLES;
         BraidAngleParams {
             title: format!(
                 "{fig}  Force and length against braid angle, D_o = {} cm, n = 3",
@@ -223,11 +233,7 @@ impl BraidAngleParams {
             length_turns: (1..=6).map(f64::from).collect(),
             motion: spec.force_motion,
             angles: (15f64.to_radians(), 50f64.to_radians()),
-            references: vec![
-                (a, "rest 20°".into()),
-                (f, "force 30°".into()),
-                (e, "contracted 40°".into()),
-            ],
+            references: thesis_references(),
             band: None,
             sealed: None,
             force_marks: Vec::new(),
@@ -245,16 +251,44 @@ impl BraidAngleParams {
 
     /// Compute the curves.
     pub fn chart(&self) -> Result<Chart, ChartError> {
-        let r = self.fixture_ratio;
         let d = self.d_o_m;
-        let m = self.family.build(self.turns, d, r * d)?;
+        let m = self.family.build(self.turns, d, self.fixture_ratio * d)?;
         let (t0, t1) = self.angles;
         let ts: Vec<f64> = linspace(t0, t1, SAMPLES).collect();
+        let mut force = self.force_series(&m, &ts);
+        // The constant-pressure curves set the force axis; a sealed muscle's force shoots up as
+        // it is stretched, so its curve is clipped at the top of the axis.
+        let f_top = nice_max(max_y(&force));
+        force.extend(self.sealed_series(&m, &ts, f_top));
+        let length = self.length_series(&ts);
+        if force.iter().all(|s| s.points.is_empty()) {
+            return Err(ChartError::NoData(
+                "braid-angle",
+                format!(
+                    "the muscle cannot take any angle in {}°–{}°",
+                    trim(t0.to_degrees(), 1),
+                    trim(t1.to_degrees(), 1)
+                ),
+            ));
+        }
+        Ok(Chart::new(
+            ChartKind::BraidAngle,
+            Figure {
+                title: self.title.clone(),
+                subtitle: self.subtitle(),
+                layout: Layout::Row,
+                panels: vec![self.force_panel(force, f_top), self.length_panel(length)],
+            },
+        ))
+    }
+
+    /// The force (N) against the braid angle (°) of muscle `m`, one curve per pressure.
+    fn force_series(&self, m: &Muscle, ts: &[f64]) -> Vec<Series> {
         let mut force = Vec::new();
         for (i, &p) in self.pressures_pa.iter().enumerate() {
             let pts = longest_run(
                 ts.iter()
-                    .map(|&t| force_at(&m, t, p, self.motion).map(|f| (t.to_degrees(), f))),
+                    .map(|&t| force_at(m, t, p, self.motion).map(|f| (t.to_degrees(), f))),
             );
             force.push(Series {
                 label: format!("{} kPa", kpa(p)),
@@ -262,33 +296,34 @@ impl BraidAngleParams {
                 style: i,
             });
         }
-        // The constant-pressure curves set the force axis; a sealed muscle's force shoots up as
-        // it is stretched, so its curve is clipped at the top of the axis.
-        let f_max = force
-            .iter()
-            .flat_map(|s| s.points.iter().map(|p| p.1))
-            .fold(1.0, f64::max);
-        let f_top = nice_max(f_max);
-        if let Some((pc, n_g)) = self.sealed
-            && let Ok(charge) = geometry::frustum_shape(&m, CHARGE_ANGLE)
-        {
-            let pts = longest_run(ts.iter().map(|&t| {
-                let s = geometry::frustum_shape(&m, t).ok()?;
-                let p = sealed_pressure(&charge, &s, pc, n_g);
-                Some((
-                    t.to_degrees(),
-                    ForceBased::prepare(&m, s).force(p, self.motion),
-                ))
-            }));
-            force.push(Series {
-                label: format!("sealed ({} kPa at 35°)", kpa(pc)),
-                points: clip_y(&until_negative(pts, |q| q.1), f_top),
-                style: self.pressures_pa.len(),
-            });
-        }
+        force
+    }
+
+    /// The sealed muscle's force (N) against the braid angle (°), clipped at `f_top`, if drawn.
+    fn sealed_series(&self, m: &Muscle, ts: &[f64], f_top: f64) -> Option<Series> {
+        let (pc, n_g) = self.sealed?;
+        let charge = geometry::frustum_shape(m, CHARGE_ANGLE).ok()?;
+        let pts = longest_run(ts.iter().map(|&t| {
+            let s = geometry::frustum_shape(m, t).ok()?;
+            let p = sealed_pressure(&charge, &s, pc, n_g);
+            Some((
+                t.to_degrees(),
+                ForceBased::prepare(m, s).force(p, self.motion),
+            ))
+        }));
+        Some(Series {
+            label: format!("sealed ({} kPa at 35°)", kpa(pc)),
+            points: clip_y(&until_negative(pts, |q| q.1), f_top),
+            style: self.pressures_pa.len(),
+        })
+    }
+
+    /// The length (cm) against the braid angle (°) at this D_o and d/D_o, one curve per n.
+    fn length_series(&self, ts: &[f64]) -> Vec<Series> {
+        let d = self.d_o_m;
         let mut length = Vec::new();
         for (i, &n) in self.length_turns.iter().enumerate() {
-            let Ok(mn) = self.family.build(n, d, r * d) else {
+            let Ok(mn) = self.family.build(n, d, self.fixture_ratio * d) else {
                 continue;
             };
             let pts = longest_run(ts.iter().map(|&t| {
@@ -307,71 +342,106 @@ impl BraidAngleParams {
                 style: i,
             });
         }
-        let l_max = length
-            .iter()
-            .flat_map(|s| s.points.iter().map(|p| p.1))
-            .fold(1.0, f64::max);
-        if force.iter().all(|s| s.points.is_empty()) {
-            return Err(ChartError::NoData(
-                "braid-angle",
-                format!(
-                    "the muscle cannot take any angle in {}°–{}°",
-                    trim(t0.to_degrees(), 1),
-                    trim(t1.to_degrees(), 1)
-                ),
-            ));
-        }
-        let x = t0.to_degrees()..t1.to_degrees();
-        let mut fp = Panel::new("braid angle [°]", "force [N]", x.clone(), 0.0..f_top);
+        length
+    }
+
+    /// The braid angle axis of both panels, degrees.
+    fn angle_axis(&self) -> Range<f64> {
+        self.angles.0.to_degrees()..self.angles.1.to_degrees()
+    }
+
+    /// The left panel: the force curves, the criterion's angles and the force marks.
+    fn force_panel(&self, force: Vec<Series>, f_top: f64) -> Panel {
+        let mut fp = Panel::new(
+            "braid angle [°]",
+            "force [N]",
+            self.angle_axis(),
+            0.0..f_top,
+        );
         fp.legend_title = "pressure:".into();
         fp.series = force;
-        let mut lp = Panel::new("braid angle [°]", "length [cm]", x, 0.0..nice_max(l_max));
-        lp.legend_title = "fibre turns:".into();
-        lp.series = length;
-        for panel in [&mut fp, &mut lp] {
-            for (t, label) in &self.references {
-                panel.line(
-                    t.to_degrees(),
-                    true,
-                    LineKind::Reference,
-                    Some(label.clone()),
-                );
-            }
-            if let Some((a, b)) = self.band {
-                panel.bands.push(Band {
-                    from: a.to_degrees(),
-                    to: b.to_degrees(),
-                    vertical: true,
-                    label: Some("operating".into()),
-                });
-            }
-        }
+        self.add_references(&mut fp);
         fp.marks = self
             .force_marks
             .iter()
             .map(|&(t, f)| (t.to_degrees(), f))
             .collect();
+        fp
+    }
+
+    /// The right panel: the length curves, the criterion's angles and the length marks.
+    fn length_panel(&self, length: Vec<Series>) -> Panel {
+        let l_top = nice_max(max_y(&length));
+        let mut lp = Panel::new(
+            "braid angle [°]",
+            "length [cm]",
+            self.angle_axis(),
+            0.0..l_top,
+        );
+        lp.legend_title = "fibre turns:".into();
+        lp.series = length;
+        self.add_references(&mut lp);
         lp.marks = self
             .length_marks
             .iter()
             .map(|&(t, l)| (t.to_degrees(), l * 100.0))
             .collect();
+        lp
+    }
+
+    /// The reference angles as dotted lines and the operating range as a band, on `panel`.
+    fn add_references(&self, panel: &mut Panel) {
+        for (t, label) in &self.references {
+            panel.line(
+                t.to_degrees(),
+                true,
+                LineKind::Reference,
+                Some(label.clone()),
+            );
+        }
+        if let Some((a, b)) = self.band {
+            panel.bands.push(Band {
+                from: a.to_degrees(),
+                to: b.to_degrees(),
+                vertical: true,
+                label: Some("operating".into()),
+            });
+        }
+    }
+
+    /// The subtitle: the model and this muscle, then the note.
+    fn subtitle(&self) -> Vec<String> {
         let mut subtitle = vec![format!(
             "Force-based model on the frustum geometry; left: {}, d/D_o = {}; right: length of braids with the same D_o and d/D_o for each n.",
             turns(self.turns),
-            trim(r, 3)
+            trim(self.fixture_ratio, 3)
         )];
         if !self.note.is_empty() {
             subtitle.push(self.note.clone());
         }
-        Ok(Chart::new(
-            ChartKind::BraidAngle,
-            Figure {
-                title: self.title.clone(),
-                subtitle,
-                layout: Layout::Row,
-                panels: vec![fp, lp],
-            },
-        ))
+        subtitle
     }
+}
+
+/// The thesis criterion's angles with their labels: rest 20°, force 30°, contracted 40°.
+fn thesis_references() -> Vec<(f64, String)> {
+    let (a, f, e) = THESIS_ANGLES;
+    vec![
+        (a, "rest 20°".into()),
+        (f, "force 30°".into()),
+        (e, "contracted 40°".into()),
+    ]
+}
+
+/// The braid angle of muscle `m` at length `l` (m), when it can take that length.
+fn angle_at(m: &Muscle, l: f64) -> Option<f64> {
+    geometry::frustum_angle_at_length(m, l).ok()
+}
+
+/// The largest y of any point of `series`, and at least 1.
+fn max_y(series: &[Series]) -> f64 {
+    series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .fold(1.0, f64::max)
 }

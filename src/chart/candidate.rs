@@ -13,10 +13,12 @@ use super::{
     clip_y, cm, kpa, linspace, longest_run, marked_candidates, nice_max, nice_range, rank_name,
     sealed_pressure, trim, turns, until_negative,
 };
+use crate::model::Muscle;
 use crate::model::force::{ForceBased, Motion};
-use crate::model::geometry;
+use crate::model::geometry::{self, Shape};
 use crate::spec::{CHARGE_ANGLE, DesignSpec, Mode, MuscleFamily};
 use crate::sweep::{Candidate, SweepState};
+use std::ops::Range;
 
 /// Everything the candidate chart is drawn from. Lengths m, pressures gauge Pa, angles rad.
 #[derive(Clone, Debug)]
@@ -88,14 +90,42 @@ impl CandidateParams {
         })
     }
 
+    /// The panel of candidate `c`, ranked `rank`.
     fn panel(&self, rank: usize, c: &Candidate) -> Result<Panel, ChartError> {
         let m = self.family.build(c.turns, c.d_o_m, c.end_diameter_m)?;
-        let (lo, hi) = geometry::frustum_angle_range(&m)?;
-        let t0 = lo.max(17f64.to_radians());
-        let t1 = hi.min(50f64.to_radians());
-        let shapes: Vec<_> = linspace(t0, t1, SAMPLES)
-            .map(|t| geometry::frustum_shape(&m, t).ok())
-            .collect();
+        let shapes = shapes(&m)?;
+        let mut series = self.pressure_series(&m, &shapes, c);
+        let f_top = nice_max(
+            series
+                .iter()
+                .flat_map(|s| s.points.iter().map(|p| p.1))
+                .fold(self.force_n * 1.2, f64::max),
+        );
+        let (band, marks) = match self.sealed {
+            Some((n_g, angles)) => {
+                series.push(self.sealed_series(&m, &shapes, c, n_g, f_top)?);
+                operating_band(&m, angles, c)?
+            }
+            None => stroke_band(c),
+        };
+        let Some(x) = length_axis(&series) else {
+            return Err(ChartError::NoData(
+                "candidate",
+                format!("{}: no force curve", rank_name(rank)),
+            ));
+        };
+        let mut panel = Panel::new("length [cm]", "force [N]", x, 0.0..f_top);
+        panel.series = series;
+        panel.bands = vec![band];
+        panel.marks = marks;
+        panel.subject = Some(c.clone());
+        panel.legend_title = "pressure:".into();
+        self.label(&mut panel, rank, c);
+        Ok(panel)
+    }
+
+    /// The force (N) against the length (cm) at each pressure, the candidate's own pressure last.
+    fn pressure_series(&self, m: &Muscle, shapes: &[Option<Shape>], c: &Candidate) -> Vec<Series> {
         let mut series = Vec::new();
         let own = self.pressures_pa.len();
         for (i, &p) in self.pressures_pa.iter().chain([&c.pressure_pa]).enumerate() {
@@ -106,7 +136,7 @@ impl CandidateParams {
                 s.map(|s| {
                     (
                         s.length_m * 100.0,
-                        ForceBased::prepare(&m, s).force(p, self.motion),
+                        ForceBased::prepare(m, s).force(p, self.motion),
                     )
                 })
             }));
@@ -120,79 +150,38 @@ impl CandidateParams {
                 style: i,
             });
         }
-        let f_top = nice_max(
-            series
-                .iter()
-                .flat_map(|s| s.points.iter().map(|p| p.1))
-                .fold(self.force_n * 1.2, f64::max),
-        );
-        let mut bands = Vec::new();
-        let mut marks = Vec::new();
-        if let Some((n_g, (a_lo, a_hi))) = self.sealed {
-            let charge = geometry::frustum_shape(&m, CHARGE_ANGLE)?;
-            let pts = longest_run(shapes.iter().map(|s| {
-                s.map(|s| {
-                    let p = sealed_pressure(&charge, &s, c.pressure_pa, n_g);
-                    (
-                        s.length_m * 100.0,
-                        ForceBased::prepare(&m, s).force(p, self.motion),
-                    )
-                })
-            }));
-            series.push(Series {
-                label: "sealed (charged at 35°)".into(),
-                // Its force shoots up as it is stretched: clipped at the top of the axis.
-                points: clip_y(&until_negative(pts, |q| q.1), f_top),
-                style: own + 1,
-            });
-            let l_short = geometry::frustum_shape(&m, a_hi)?.length_m * 100.0;
-            let l_long = geometry::frustum_shape(&m, a_lo)?.length_m * 100.0;
-            bands.push(Band {
-                from: l_short,
-                to: l_long,
-                vertical: true,
-                label: None,
-            });
-            if let Some(l) = c.operating_length_m {
-                marks.push((l * 100.0, c.force_n));
-            }
-        } else {
-            let rest = c.rest_length_m * 100.0;
-            let end = c.contracted_length_m.map_or(rest, |l| l * 100.0);
-            bands.push(Band {
-                from: end,
-                to: rest,
-                vertical: true,
-                label: None,
-            });
-            if let Some(f) = c.force_max_n {
-                marks.push((rest, f));
-            }
-            if let Some(f) = c.force_min_n {
-                marks.push((end, f));
-            }
-        }
-        let xs = || series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
-        let x_lo = xs().fold(f64::INFINITY, f64::min);
-        let x_hi = xs().fold(f64::NEG_INFINITY, f64::max);
-        if x_hi.partial_cmp(&x_lo) != Some(std::cmp::Ordering::Greater) {
-            return Err(ChartError::NoData(
-                "candidate",
-                format!("{}: no force curve", rank_name(rank)),
-            ));
-        }
-        let x = nice_range(x_lo, x_hi);
-        let mut panel = Panel::new(
-            "length [cm]",
-            "force [N]",
-            x.start.max(0.0)..x.end,
-            0.0..f_top,
-        );
-        panel.series = series;
-        panel.bands = bands;
-        panel.marks = marks;
-        panel.subject = Some(c.clone());
-        panel.legend_title = "pressure:".into();
+        series
+    }
+
+    /// The sealed muscle's force (N) against the length (cm), charged at 35° to `c`'s pressure.
+    fn sealed_series(
+        &self,
+        m: &Muscle,
+        shapes: &[Option<Shape>],
+        c: &Candidate,
+        n_g: f64,
+        f_top: f64,
+    ) -> Result<Series, ChartError> {
+        let charge = geometry::frustum_shape(m, CHARGE_ANGLE)?;
+        let pts = longest_run(shapes.iter().map(|s| {
+            s.map(|s| {
+                let p = sealed_pressure(&charge, &s, c.pressure_pa, n_g);
+                (
+                    s.length_m * 100.0,
+                    ForceBased::prepare(m, s).force(p, self.motion),
+                )
+            })
+        }));
+        Ok(Series {
+            label: "sealed (charged at 35°)".into(),
+            // Its force shoots up as it is stretched: clipped at the top of the axis.
+            points: clip_y(&until_negative(pts, |q| q.1), f_top),
+            style: self.pressures_pa.len() + 1,
+        })
+    }
+
+    /// The required force as a dashed line, and the caption naming the candidate.
+    fn label(&self, panel: &mut Panel, rank: usize, c: &Candidate) {
         panel.line(
             self.force_n,
             false,
@@ -207,7 +196,6 @@ impl CandidateParams {
             trim(c.fixture_ratio, 3),
             kpa(c.pressure_pa)
         ));
-        Ok(panel)
     }
 
     /// Compute the curves.
@@ -240,4 +228,68 @@ impl CandidateParams {
             },
         ))
     }
+}
+
+/// Muscle `m`'s shapes over its braid angles within 17°–50°, where it can take them.
+fn shapes(m: &Muscle) -> Result<Vec<Option<Shape>>, ChartError> {
+    let (lo, hi) = geometry::frustum_angle_range(m)?;
+    let t0 = lo.max(17f64.to_radians());
+    let t1 = hi.min(50f64.to_radians());
+    Ok(linspace(t0, t1, SAMPLES)
+        .map(|t| geometry::frustum_shape(m, t).ok())
+        .collect())
+}
+
+/// Isometric: the operating range of lengths (cm) shaded, the operating point ringed.
+fn operating_band(
+    m: &Muscle,
+    (a_lo, a_hi): (f64, f64),
+    c: &Candidate,
+) -> Result<(Band, Vec<(f64, f64)>), ChartError> {
+    let l_short = geometry::frustum_shape(m, a_hi)?.length_m * 100.0;
+    let l_long = geometry::frustum_shape(m, a_lo)?.length_m * 100.0;
+    let band = Band {
+        from: l_short,
+        to: l_long,
+        vertical: true,
+        label: None,
+    };
+    let marks = c
+        .operating_length_m
+        .map(|l| (l * 100.0, c.force_n))
+        .into_iter()
+        .collect();
+    Ok((band, marks))
+}
+
+/// Concentric: the stroke from the contracted to the rest length (cm) shaded, its ends ringed.
+fn stroke_band(c: &Candidate) -> (Band, Vec<(f64, f64)>) {
+    let rest = c.rest_length_m * 100.0;
+    let end = c.contracted_length_m.map_or(rest, |l| l * 100.0);
+    let band = Band {
+        from: end,
+        to: rest,
+        vertical: true,
+        label: None,
+    };
+    let mut marks = Vec::new();
+    if let Some(f) = c.force_max_n {
+        marks.push((rest, f));
+    }
+    if let Some(f) = c.force_min_n {
+        marks.push((end, f));
+    }
+    (band, marks)
+}
+
+/// The length axis (cm) over every curve, or None when the curves span no length.
+fn length_axis(series: &[Series]) -> Option<Range<f64>> {
+    let xs = || series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
+    let x_lo = xs().fold(f64::INFINITY, f64::min);
+    let x_hi = xs().fold(f64::NEG_INFINITY, f64::max);
+    if x_hi.partial_cmp(&x_lo) != Some(std::cmp::Ordering::Greater) {
+        return None;
+    }
+    let x = nice_range(x_lo, x_hi);
+    Some(x.start.max(0.0)..x.end)
 }

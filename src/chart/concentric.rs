@@ -131,18 +131,52 @@ impl ConcentricParams {
     pub fn chart(&self) -> Result<Chart, ChartError> {
         let (lo, hi) = self.d_o_m;
         let ds: Vec<f64> = linspace(lo, hi, SAMPLES).collect();
-        let (rest, end) = match self.criterion {
+        let left = self.stroke_series(&ds);
+        let right = self.force_series(&ds);
+        if left.iter().chain(&right).all(|s| s.points.is_empty()) {
+            return Err(ChartError::NoData(
+                "concentric",
+                format!("no D_o in {}–{} cm gives a valid muscle", cm(lo), cm(hi)),
+            ));
+        }
+        let mut lp = self.stroke_panel(left);
+        let mut rp = self.force_panel(right);
+        self.mark_candidates(&mut lp, &mut rp);
+        Ok(Chart::new(
+            ChartKind::Concentric,
+            Figure {
+                title: self.title.clone(),
+                subtitle: self.subtitle(),
+                layout: Layout::Quadrants,
+                panels: vec![lp, rp],
+            },
+        ))
+    }
+
+    /// The braid angles the drawn stroke runs between: (rest, contracted).
+    fn stroke_angles(&self) -> (f64, f64) {
+        match self.criterion {
             Criterion::Thesis => (THESIS_ANGLES.0, THESIS_ANGLES.2),
             Criterion::FullStroke { rest_angle } => (rest_angle, THESIS_ANGLES.2),
-        };
+        }
+    }
+
+    /// The drawn stroke of muscle `m`, m: its length at the rest angle less that at the end.
+    fn drawn_stroke(&self, m: &Muscle) -> Option<f64> {
+        let (rest, end) = self.stroke_angles();
+        let a = geometry::frustum_shape(m, rest).ok()?;
+        let b = geometry::frustum_shape(m, end).ok()?;
+        Some(a.length_m - b.length_m)
+    }
+
+    /// The left quadrant's curves: the stroke (cm) against D_o (cm), one per n.
+    fn stroke_series(&self, ds: &[f64]) -> Vec<Series> {
         let r = self.fixture_ratio;
         let mut left = Vec::new();
         for (i, &n) in self.turns.iter().enumerate() {
             let pts = longest_run(ds.iter().map(|&d| {
                 let m = self.family.build(n, d, r * d).ok()?;
-                let a = geometry::frustum_shape(&m, rest).ok()?;
-                let b = geometry::frustum_shape(&m, end).ok()?;
-                Some(((a.length_m - b.length_m) * 100.0, d * 100.0))
+                Some((self.drawn_stroke(&m)? * 100.0, d * 100.0))
             }));
             let best = self.candidates.first().is_some_and(|(_, c)| c.turns == n);
             left.push(Series {
@@ -151,14 +185,17 @@ impl ConcentricParams {
                 style: i,
             });
         }
-        // Force: at 30° (thesis) or at the end of the required stroke (full-stroke).
-        let nf = self.force_turns;
-        // The muscle and the judged angle of each D_o, once for every pressure curve (the end of
-        // the stroke is an inverse-geometry solve that does not depend on the pressure).
-        let judged: Vec<Option<(Muscle, f64)>> = ds
-            .iter()
+        left
+    }
+
+    /// The force curves' muscle and judged angle at each D_o, shared by every pressure curve.
+    fn judged_muscles(&self, ds: &[f64]) -> Vec<Option<(Muscle, f64)>> {
+        // Force: at 30° (thesis) or at the end of the required stroke (full-stroke), an
+        // inverse-geometry solve that does not depend on the pressure.
+        let r = self.fixture_ratio;
+        ds.iter()
             .map(|&d| {
-                let m = self.family.build(nf, d, r * d).ok()?;
+                let m = self.family.build(self.force_turns, d, r * d).ok()?;
                 let t = match self.criterion {
                     Criterion::Thesis => THESIS_ANGLES.1,
                     Criterion::FullStroke { rest_angle } => {
@@ -168,7 +205,12 @@ impl ConcentricParams {
                 };
                 Some((m, t))
             })
-            .collect();
+            .collect()
+    }
+
+    /// The right quadrant's curves: the judged force (N) against D_o (cm), one per pressure.
+    fn force_series(&self, ds: &[f64]) -> Vec<Series> {
+        let judged = self.judged_muscles(ds);
         let mut right = Vec::new();
         for (i, &p) in self.pressures_pa.iter().enumerate() {
             let pts = longest_run(ds.iter().zip(&judged).map(|(&d, mt)| {
@@ -186,39 +228,28 @@ impl ConcentricParams {
                 style: i,
             });
         }
-        if left.iter().chain(&right).all(|s| s.points.is_empty()) {
-            return Err(ChartError::NoData(
-                "concentric",
-                format!("no D_o in {}–{} cm gives a valid muscle", cm(lo), cm(hi)),
-            ));
-        }
-        let max_x = |v: &[Series], extra: f64| {
-            v.iter()
-                .flat_map(|s| s.points.iter().map(|p| p.0))
-                .fold(extra, f64::max)
-        };
-        let cands = &self.candidates;
-        let stroke_max = max_x(
-            &left,
-            cands
-                .iter()
-                .filter_map(|(_, c)| c.stroke_m)
-                .fold(self.stroke_m * 1.25, f64::max)
-                * 100.0,
-        );
-        let force_max = max_x(
-            &right,
-            cands
-                .iter()
-                .map(|(_, c)| c.force_n)
-                .fold(self.force_n * 1.25, f64::max),
-        );
-        let y = lo * 100.0..hi * 100.0;
+        right
+    }
+
+    /// The shared D_o axis of both quadrants, cm.
+    fn d_o_axis(&self) -> std::ops::Range<f64> {
+        self.d_o_m.0 * 100.0..self.d_o_m.1 * 100.0
+    }
+
+    /// The left quadrant (growing to the left): the stroke curves and the required stroke.
+    fn stroke_panel(&self, left: Vec<Series>) -> Panel {
+        let extra = self
+            .candidates
+            .iter()
+            .filter_map(|(_, c)| c.stroke_m)
+            .fold(self.stroke_m * 1.25, f64::max)
+            * 100.0;
+        let stroke_max = max_x(&left, extra);
         let mut lp = Panel::new(
             "contraction (stroke) [cm]",
             "D_o [cm]",
             0.0..nice_max(stroke_max),
-            y.clone(),
+            self.d_o_axis(),
         );
         lp.x_reversed = true;
         lp.legend_title = "fibre turns:".into();
@@ -232,9 +263,25 @@ impl ConcentricParams {
                 trim(self.stroke_m * 100.0, 2)
             )),
         );
-        let mut rp = Panel::new("force [N]", "D_o [cm]", 0.0..nice_max(force_max), y);
+        lp
+    }
+
+    /// The right quadrant: the force curves and the required force.
+    fn force_panel(&self, right: Vec<Series>) -> Panel {
+        let extra = self
+            .candidates
+            .iter()
+            .map(|(_, c)| c.force_n)
+            .fold(self.force_n * 1.25, f64::max);
+        let force_max = max_x(&right, extra);
+        let mut rp = Panel::new(
+            "force [N]",
+            "D_o [cm]",
+            0.0..nice_max(force_max),
+            self.d_o_axis(),
+        );
         rp.y_desc = None;
-        rp.legend_title = format!("pressure ({}):", turns(nf));
+        rp.legend_title = format!("pressure ({}):", turns(self.force_turns));
         rp.series = right;
         rp.line(
             self.force_n,
@@ -242,7 +289,12 @@ impl ConcentricParams {
             LineKind::Requirement,
             Some(format!("required force {} N", trim(self.force_n, 1))),
         );
-        for (rank, c) in cands {
+        rp
+    }
+
+    /// Each candidate as a horizontal line through both quadrants, ringed where it reads.
+    fn mark_candidates(&self, lp: &mut Panel, rp: &mut Panel) {
+        for (rank, c) in &self.candidates {
             let label = format!(
                 "{}: D_o = {} cm, {}, {} kPa",
                 rank_name(*rank),
@@ -259,16 +311,16 @@ impl ConcentricParams {
                 .family
                 .build(c.turns, c.d_o_m, c.end_diameter_m)
                 .ok()
-                .and_then(|m| {
-                    let a = geometry::frustum_shape(&m, rest).ok()?;
-                    let b = geometry::frustum_shape(&m, end).ok()?;
-                    Some(a.length_m - b.length_m)
-                });
+                .and_then(|m| self.drawn_stroke(&m));
             if let Some(s) = drawn {
                 lp.marks.push((s * 100.0, yd));
             }
             rp.marks.push((c.force_n, yd));
         }
+    }
+
+    /// The subtitle: the model, fixture ratio, friction and criterion, then the notes.
+    fn subtitle(&self) -> Vec<String> {
         let criterion = match self.criterion {
             Criterion::Thesis => {
                 "thesis criterion: stroke = L(20°) − L(40°), force at 30°".to_string()
@@ -284,23 +336,23 @@ impl ConcentricParams {
             Motion::Stretching => "friction of a stretched muscle",
             Motion::Frictionless => "no friction",
         };
-        Ok(Chart::new(
-            ChartKind::Concentric,
-            Figure {
-                title: self.title.clone(),
-                subtitle: vec![
-                    format!(
-                        "Force-based model, frustum ends, d/D_o = {}, {friction}; {criterion}.",
-                        trim(r, 3)
-                    ),
-                    "Read across: a horizontal line at one D_o meets the stroke of each n on the left and the force at each pressure on the right.".into(),
-                ]
-                .into_iter()
-                .chain(self.notes.iter().cloned())
-                .collect(),
-                layout: Layout::Quadrants,
-                panels: vec![lp, rp],
-            },
-        ))
+        vec![
+            format!(
+                "Force-based model, frustum ends, d/D_o = {}, {friction}; {criterion}.",
+                trim(self.fixture_ratio, 3)
+            ),
+            "Read across: a horizontal line at one D_o meets the stroke of each n on the left and the force at each pressure on the right.".into(),
+        ]
+        .into_iter()
+        .chain(self.notes.iter().cloned())
+        .collect()
     }
+}
+
+/// The largest x of any point of `series`, and at least `extra`.
+fn max_x(series: &[Series], extra: f64) -> f64 {
+    series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.0))
+        .fold(extra, f64::max)
 }

@@ -22,6 +22,7 @@ use crate::model::geometry;
 use crate::model::stiffness::stiffness_full;
 use crate::spec::{CHARGE_ANGLE, DesignSpec, Mode, MuscleFamily};
 use crate::sweep::{Candidate, SweepState};
+use std::ops::Range;
 
 /// Everything the isometric chart is drawn from. Lengths m, pressures gauge Pa, angles rad.
 #[derive(Clone, Debug)]
@@ -135,35 +136,38 @@ impl IsometricParams {
 
     /// Compute the curves.
     pub fn chart(&self) -> Result<Chart, ChartError> {
-        let (a_lo, a_hi) = self.angles;
-        let n_g = self.polytropic_index;
-        let r = self.fixture_ratio;
+        let (left, right) = self.curves();
+        let all = || left.iter().chain(&right).flat_map(|s| s.points.iter());
+        if all().next().is_none() {
+            return Err(ChartError::NoData(
+                "isometric",
+                "no D_o gives a valid sealed muscle".into(),
+            ));
+        }
+        let y = self.length_axis(all().map(|p| p.1));
+        let mut lp = self.stiffness_panel(left, y.clone());
+        let mut rp = self.force_panel(right, y);
+        self.mark_candidates(&mut lp, &mut rp);
+        Ok(Chart::new(
+            ChartKind::Isometric,
+            Figure {
+                title: self.title.clone(),
+                subtitle: self.subtitle(),
+                layout: Layout::Quadrants,
+                panels: vec![lp, rp],
+            },
+        ))
+    }
+
+    /// The curves of every D_o: (stiffness kN/m against length cm, force N against length cm).
+    fn curves(&self) -> (Vec<Series>, Vec<Series>) {
         let mut left = Vec::new();
         let mut right = Vec::new();
         for (i, &d) in self.d_o_m.iter().enumerate() {
-            let Ok(m) = self.family.build(self.turns, d, r * d) else {
+            let Some(states) = self.sealed_states(d) else {
                 continue;
             };
-            let Ok(charge) = geometry::frustum_shape(&m, CHARGE_ANGLE) else {
-                continue;
-            };
-            let states: Vec<Option<(f64, f64, f64)>> = linspace(a_lo, a_hi, SAMPLES)
-                .map(|t| {
-                    let s = geometry::frustum_shape(&m, t).ok()?;
-                    let p = sealed_pressure(&charge, &s, self.charge_pa, n_g);
-                    let f = ForceBased::prepare(&m, s).force(p, self.motion);
-                    let k =
-                        stiffness_full(&m, t, GaugePressure(p), n_g, Motion::Stretching).ok()?;
-                    Some((s.length_m * 100.0, f, k / 1e3))
-                })
-                .collect();
-            let mark = self
-                .candidates
-                .iter()
-                .find(|(_, c)| (c.d_o_m - d).abs() < 1e-9)
-                .map(|(rank, _)| format!(" ({})", rank_name(*rank)))
-                .unwrap_or_default();
-            let label = format!("D_o = {} cm{mark}", cm(d));
+            let label = self.curve_label(d);
             left.push(Series {
                 label: label.clone(),
                 points: longest_run(states.iter().map(|s| s.map(|(l, _, k)| (k, l)))),
@@ -175,15 +179,47 @@ impl IsometricParams {
                 style: i,
             });
         }
-        let all = || left.iter().chain(&right).flat_map(|s| s.points.iter());
-        if all().next().is_none() {
-            return Err(ChartError::NoData(
-                "isometric",
-                "no D_o gives a valid sealed muscle".into(),
-            ));
-        }
-        let mut l_lo = all().map(|p| p.1).fold(f64::INFINITY, f64::min);
-        let mut l_hi = all().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+        (left, right)
+    }
+
+    /// D_o `d`'s sealed muscle at each operating angle: (length cm, force N, stiffness kN/m).
+    fn sealed_states(&self, d: f64) -> Option<Vec<Option<(f64, f64, f64)>>> {
+        let (a_lo, a_hi) = self.angles;
+        let n_g = self.polytropic_index;
+        let m = self
+            .family
+            .build(self.turns, d, self.fixture_ratio * d)
+            .ok()?;
+        let charge = geometry::frustum_shape(&m, CHARGE_ANGLE).ok()?;
+        Some(
+            linspace(a_lo, a_hi, SAMPLES)
+                .map(|t| {
+                    let s = geometry::frustum_shape(&m, t).ok()?;
+                    let p = sealed_pressure(&charge, &s, self.charge_pa, n_g);
+                    let f = ForceBased::prepare(&m, s).force(p, self.motion);
+                    let k =
+                        stiffness_full(&m, t, GaugePressure(p), n_g, Motion::Stretching).ok()?;
+                    Some((s.length_m * 100.0, f, k / 1e3))
+                })
+                .collect(),
+        )
+    }
+
+    /// The legend of D_o `d`'s curves, naming the candidate drawn at that D_o.
+    fn curve_label(&self, d: f64) -> String {
+        let mark = self
+            .candidates
+            .iter()
+            .find(|(_, c)| (c.d_o_m - d).abs() < 1e-9)
+            .map(|(rank, _)| format!(" ({})", rank_name(*rank)))
+            .unwrap_or_default();
+        format!("D_o = {} cm{mark}", cm(d))
+    }
+
+    /// The shared length axis, cm: the curves' lengths and the candidates' operating lengths.
+    fn length_axis(&self, lengths: impl Iterator<Item = f64> + Clone) -> Range<f64> {
+        let mut l_lo = lengths.clone().fold(f64::INFINITY, f64::min);
+        let mut l_hi = lengths.fold(f64::NEG_INFINITY, f64::max);
         for (_, c) in &self.candidates {
             if let Some(l) = c.operating_length_m {
                 l_lo = l_lo.min(l * 100.0);
@@ -191,22 +227,17 @@ impl IsometricParams {
             }
         }
         let yr = nice_range(l_lo, l_hi);
-        let y = yr.start.max(0.0)..yr.end;
+        yr.start.max(0.0)..yr.end
+    }
+
+    /// The left quadrant (growing to the left): stiffness curves, required stiffness and its band.
+    fn stiffness_panel(&self, left: Vec<Series>, y: Range<f64>) -> Panel {
         let k_req = self.stiffness_n_per_m / 1e3;
         let k_max = left
             .iter()
             .flat_map(|s| s.points.iter().map(|p| p.0))
             .fold(k_req * (1.0 + self.tolerance) * 1.2, f64::max);
-        let f_max = right
-            .iter()
-            .flat_map(|s| s.points.iter().map(|p| p.0))
-            .fold(self.force_n * 1.25, f64::max);
-        let mut lp = Panel::new(
-            "stiffness [kN/m]",
-            "length [cm]",
-            0.0..nice_max(k_max),
-            y.clone(),
-        );
+        let mut lp = Panel::new("stiffness [kN/m]", "length [cm]", 0.0..nice_max(k_max), y);
         lp.x_reversed = true;
         lp.legend_title = "braid:".into();
         lp.series = left;
@@ -226,6 +257,15 @@ impl IsometricParams {
                 trim(self.tolerance * 100.0, 1)
             )),
         );
+        lp
+    }
+
+    /// The right quadrant: force curves and the required force.
+    fn force_panel(&self, right: Vec<Series>, y: Range<f64>) -> Panel {
+        let f_max = right
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.0))
+            .fold(self.force_n * 1.25, f64::max);
         let mut rp = Panel::new("force [N]", "length [cm]", 0.0..nice_max(f_max), y);
         rp.y_desc = None;
         rp.legend_title = "braid:".into();
@@ -236,6 +276,11 @@ impl IsometricParams {
             LineKind::Requirement,
             Some(format!("required force {} N", trim(self.force_n, 1))),
         );
+        rp
+    }
+
+    /// Each candidate as a horizontal line at its operating length, ringed in both quadrants.
+    fn mark_candidates(&self, lp: &mut Panel, rp: &mut Panel) {
         for (rank, c) in &self.candidates {
             let Some(l) = c.operating_length_m else {
                 continue;
@@ -256,28 +301,25 @@ impl IsometricParams {
             }
             rp.marks.push((c.force_n, yl));
         }
-        Ok(Chart::new(
-            ChartKind::Isometric,
-            Figure {
-                title: self.title.clone(),
-                subtitle: vec![
-                    format!(
-                        "Sealed muscle, {}, d/D_o = {}: charged to {} kPa at 35°, then operated over {}°–{}° (each curve spans that range); gas P_abs·V^{} = const.",
-                        turns(self.turns),
-                        trim(r, 3),
-                        kpa(self.charge_pa),
-                        trim(a_lo.to_degrees(), 1),
-                        trim(a_hi.to_degrees(), 1),
-                        trim(n_g, 2)
-                    ),
-                    "Force-based model with friction of a stretched muscle; stiffness dF/dL at constant gas mass. Longer = stretched = higher pressure.".into(),
-                ]
-                .into_iter()
-                .chain(self.notes.iter().cloned())
-                .collect(),
-                layout: Layout::Quadrants,
-                panels: vec![lp, rp],
-            },
-        ))
+    }
+
+    /// The subtitle: the sealed muscle, its charge and operating range, the model, then the notes.
+    fn subtitle(&self) -> Vec<String> {
+        let (a_lo, a_hi) = self.angles;
+        vec![
+            format!(
+                "Sealed muscle, {}, d/D_o = {}: charged to {} kPa at 35°, then operated over {}°–{}° (each curve spans that range); gas P_abs·V^{} = const.",
+                turns(self.turns),
+                trim(self.fixture_ratio, 3),
+                kpa(self.charge_pa),
+                trim(a_lo.to_degrees(), 1),
+                trim(a_hi.to_degrees(), 1),
+                trim(self.polytropic_index, 2)
+            ),
+            "Force-based model with friction of a stretched muscle; stiffness dF/dL at constant gas mass. Longer = stretched = higher pressure.".into(),
+        ]
+        .into_iter()
+        .chain(self.notes.iter().cloned())
+        .collect()
     }
 }

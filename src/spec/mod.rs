@@ -441,87 +441,170 @@ impl Validator<'_> {
         let span = v.span();
         let values = match v.get_ref() {
             toml::Value::Table(t) => {
-                for k in t.keys() {
-                    if !["from", "to", "steps"].contains(&k.as_str()) {
-                        let hint = raw::nearest(k, &["from", "to", "steps"]);
-                        return Err(self.err(span, format!("{key}: unknown key \"{k}\" in a range{hint}; a range is {{ from = …, to = …, steps = … }}")));
-                    }
-                }
-                let get = |k: &str| {
-                    t.get(k).ok_or_else(|| {
-                        self.err(
-                            span.clone(),
-                            format!("{key}: a range needs \"{k}\", e.g. {key} = {example}"),
-                        )
-                    })
-                };
-                let from = self.axis_value(
-                    &format!("{key}.from"),
-                    get("from")?,
-                    span.clone(),
-                    dim,
-                    example,
-                )?;
-                let to =
-                    self.axis_value(&format!("{key}.to"), get("to")?, span.clone(), dim, example)?;
-                if from > to {
-                    let show = |x: f64| dim.map_or_else(|| format!("{x}"), |d| format_si(x, d));
-                    return Err(self.err(span, format!("{key}: from ({}) is larger than to ({}); write the range in increasing order", show(from), show(to))));
-                }
-                let steps = match t.get("steps") {
-                    Some(s) => {
-                        let n = self.number(&format!("{key}.steps"), s, span.clone(), "21")?;
-                        if n < 1.0 || n.fract() != 0.0 || n > 1e7 {
-                            return Err(self.err(span, format!("{key}.steps: must be a whole number from 1 to 10000000, got {n}")));
-                        }
-                        n as usize
-                    }
-                    None if integer => {
-                        if from.fract() != 0.0 || to.fract() != 0.0 {
-                            return Err(self.err(
-                                span,
-                                format!("{key}: without steps, from and to must be whole numbers"),
-                            ));
-                        }
-                        let n = to - from + 1.0;
-                        if n > 1e7 {
-                            return Err(self.err(span, format!("{key}: from {from} to {to} is {n} values; keep a range at most 10000000 values long")));
-                        }
-                        n as usize
-                    }
-                    None => {
-                        return Err(self.err(
-                            span,
-                            format!("{key}: a range needs \"steps\", e.g. {key} = {example}"),
-                        ));
-                    }
-                };
-                if steps == 1 && from != to {
-                    return Err(self.err(span, format!("{key}: steps = 1 needs from = to (one value); use steps ≥ 2 for a range")));
-                }
-                (0..steps)
-                    .map(|i| {
-                        if steps == 1 {
-                            from
-                        } else {
-                            from + (to - from) * i as f64 / (steps - 1) as f64
-                        }
-                    })
-                    .collect()
+                self.range_axis(key, t, span.clone(), dim, integer, example)?
             }
-            toml::Value::Array(items) => {
-                if items.is_empty() {
-                    return Err(self.err(span, format!("{key}: the list is empty; give at least one value, e.g. {key} = {example}")));
-                }
-                let mut out = Vec::with_capacity(items.len());
-                for it in items {
-                    out.push(self.axis_value(key, it, span.clone(), dim, example)?);
-                }
-                out
-            }
+            toml::Value::Array(items) => self.list_axis(key, items, span.clone(), dim, example)?,
             single => vec![self.axis_value(key, single, span.clone(), dim, example)?],
         };
-        for &x in &values {
+        self.all_positive(key, &values, span, dim)?;
+        Ok(values)
+    }
+
+    /// A range axis `{ from, to, steps }`: `steps` evenly spaced values from `from` to `to`.
+    fn range_axis(
+        &self,
+        key: &str,
+        t: &toml::Table,
+        span: std::ops::Range<usize>,
+        dim: Option<Dimension>,
+        integer: bool,
+        example: &str,
+    ) -> Result<Vec<f64>, SpecError> {
+        let (from, to) = self.range_bounds(key, t, span.clone(), dim, example)?;
+        let steps = self.range_steps(
+            key,
+            t.get("steps"),
+            span.clone(),
+            (from, to),
+            integer,
+            example,
+        )?;
+        if steps == 1 && from != to {
+            return Err(self.err(
+                span,
+                format!("{key}: steps = 1 needs from = to (one value); use steps ≥ 2 for a range"),
+            ));
+        }
+        Ok((0..steps)
+            .map(|i| {
+                if steps == 1 {
+                    from
+                } else {
+                    from + (to - from) * i as f64 / (steps - 1) as f64
+                }
+            })
+            .collect())
+    }
+
+    /// A range's keys checked and its `from` and `to` read, in increasing order.
+    fn range_bounds(
+        &self,
+        key: &str,
+        t: &toml::Table,
+        span: std::ops::Range<usize>,
+        dim: Option<Dimension>,
+        example: &str,
+    ) -> Result<(f64, f64), SpecError> {
+        for k in t.keys() {
+            if !["from", "to", "steps"].contains(&k.as_str()) {
+                let hint = raw::nearest(k, &["from", "to", "steps"]);
+                return Err(self.err(span, format!("{key}: unknown key \"{k}\" in a range{hint}; a range is {{ from = …, to = …, steps = … }}")));
+            }
+        }
+        let get = |k: &str| {
+            t.get(k).ok_or_else(|| {
+                self.err(
+                    span.clone(),
+                    format!("{key}: a range needs \"{k}\", e.g. {key} = {example}"),
+                )
+            })
+        };
+        let from = self.axis_value(
+            &format!("{key}.from"),
+            get("from")?,
+            span.clone(),
+            dim,
+            example,
+        )?;
+        let to = self.axis_value(&format!("{key}.to"), get("to")?, span.clone(), dim, example)?;
+        if from > to {
+            let show = |x: f64| dim.map_or_else(|| format!("{x}"), |d| format_si(x, d));
+            return Err(self.err(
+                span,
+                format!(
+                    "{key}: from ({}) is larger than to ({}); write the range in increasing order",
+                    show(from),
+                    show(to)
+                ),
+            ));
+        }
+        Ok((from, to))
+    }
+
+    /// A range's number of values: its `steps`, or one per whole number on an integer axis.
+    fn range_steps(
+        &self,
+        key: &str,
+        steps: Option<&toml::Value>,
+        span: std::ops::Range<usize>,
+        (from, to): (f64, f64),
+        integer: bool,
+        example: &str,
+    ) -> Result<usize, SpecError> {
+        match steps {
+            Some(s) => {
+                let n = self.number(&format!("{key}.steps"), s, span.clone(), "21")?;
+                if n < 1.0 || n.fract() != 0.0 || n > 1e7 {
+                    return Err(self.err(
+                        span,
+                        format!("{key}.steps: must be a whole number from 1 to 10000000, got {n}"),
+                    ));
+                }
+                Ok(n as usize)
+            }
+            None if integer => {
+                if from.fract() != 0.0 || to.fract() != 0.0 {
+                    return Err(self.err(
+                        span,
+                        format!("{key}: without steps, from and to must be whole numbers"),
+                    ));
+                }
+                let n = to - from + 1.0;
+                if n > 1e7 {
+                    return Err(self.err(span, format!("{key}: from {from} to {to} is {n} values; keep a range at most 10000000 values long")));
+                }
+                Ok(n as usize)
+            }
+            None => Err(self.err(
+                span,
+                format!("{key}: a range needs \"steps\", e.g. {key} = {example}"),
+            )),
+        }
+    }
+
+    /// A list axis: every value of a non-empty list.
+    fn list_axis(
+        &self,
+        key: &str,
+        items: &[toml::Value],
+        span: std::ops::Range<usize>,
+        dim: Option<Dimension>,
+        example: &str,
+    ) -> Result<Vec<f64>, SpecError> {
+        if items.is_empty() {
+            return Err(self.err(
+                span,
+                format!(
+                    "{key}: the list is empty; give at least one value, e.g. {key} = {example}"
+                ),
+            ));
+        }
+        let mut out = Vec::with_capacity(items.len());
+        for it in items {
+            out.push(self.axis_value(key, it, span.clone(), dim, example)?);
+        }
+        Ok(out)
+    }
+
+    /// An error at the axis unless every value is finite and greater than zero.
+    fn all_positive(
+        &self,
+        key: &str,
+        values: &[f64],
+        span: std::ops::Range<usize>,
+        dim: Option<Dimension>,
+    ) -> Result<(), SpecError> {
+        for &x in values {
             if !(x.is_finite() && x > 0.0) {
                 return Err(self.err(
                     span,
@@ -532,6 +615,6 @@ impl Validator<'_> {
                 ));
             }
         }
-        Ok(values)
+        Ok(())
     }
 }
