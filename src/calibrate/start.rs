@@ -30,16 +30,28 @@ pub fn commercial_start(
     inner_diameter_m: f64,
     end_m: Option<f64>,
 ) -> Result<Muscle, ModelError> {
-    crate::model::positive("nominal_length_m", nominal_length_m)?;
-    crate::model::positive("inner_diameter_m", inner_diameter_m)?;
+    check_size(nominal_length_m, inner_diameter_m)?;
     let bladder = inner_diameter_m + 2.0 * COMMERCIAL_BLADDER_THICKNESS_M;
     let d_o = bladder + 2.0 * PET_FILAMENT_M;
-    let turns = nominal_length_m * THETA_O.tan() / (std::f64::consts::PI * d_o);
+    let turns = turns_at_nominal_length(nominal_length_m, d_o);
     let mut m = Muscle::doumit_pet(turns, d_o, end_m.unwrap_or(bladder), bladder)?;
     m.bladder.thickness_m = COMMERCIAL_BLADDER_THICKNESS_M;
     m.bladder.length_m = nominal_length_m;
     m.validate()?;
     Ok(m)
+}
+
+/// The nominal size of a commercial muscle, checked: length and inner diameter positive (m).
+fn check_size(nominal_length_m: f64, inner_diameter_m: f64) -> Result<(), ModelError> {
+    crate::model::positive("nominal_length_m", nominal_length_m)?;
+    crate::model::positive("inner_diameter_m", inner_diameter_m)?;
+    Ok(())
+}
+
+/// The turns n of a braid of diameter `d_o_m` at θ_o that is `nominal_length_m` long there:
+/// L_o = L_y cos θ_o with L_y = π n D_o / sin θ_o, so n = L_o tan θ_o / (π D_o) (4-1, 4-2).
+fn turns_at_nominal_length(nominal_length_m: f64, d_o_m: f64) -> f64 {
+    nominal_length_m * THETA_O.tan() / (std::f64::consts::PI * d_o_m)
 }
 
 /// Rubber between the bore and the fibre layer assumed for a `tube` start, m. Festo publishes
@@ -70,10 +82,9 @@ pub fn commercial_tube_start(
     inner_diameter_m: f64,
     end_m: Option<f64>,
 ) -> Result<Muscle, ModelError> {
-    crate::model::positive("nominal_length_m", nominal_length_m)?;
-    crate::model::positive("inner_diameter_m", inner_diameter_m)?;
+    check_size(nominal_length_m, inner_diameter_m)?;
     let d_o = inner_diameter_m + 2.0 * TUBE_INNER_LAYER_M;
-    let turns = nominal_length_m * THETA_O.tan() / (std::f64::consts::PI * d_o);
+    let turns = turns_at_nominal_length(nominal_length_m, d_o);
     let mut m = Muscle::doumit_pet(turns, d_o, end_m.unwrap_or(d_o), d_o)?;
     m.braid.thickness_m = 0.0;
     m.braid.friction_static = 0.0;
