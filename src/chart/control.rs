@@ -4,7 +4,6 @@
 
 use super::{
     Chart, ChartError, ChartKind, Figure, Files, Layout, LineKind, OutputFormat, Panel, Series,
-    nice_max,
 };
 use crate::model::dynamics::SimResult;
 
@@ -20,32 +19,16 @@ pub fn chart(
         return Err(ChartError::NoData("control", "no samples".into()));
     };
     let t_max = last.t_s.max(1e-3);
-    let x_max = r
-        .samples
-        .iter()
-        .map(|s| s.contraction_m * 100.0)
-        .chain(setpoint.iter().map(|p| p.1 * 100.0))
-        .fold(0.0, f64::max);
-    let mut top = Panel::new(
-        "time [s]",
-        "contraction [cm]",
-        0.0..t_max,
-        0.0..nice_max(x_max.max(0.1) * 1.1),
+    let setpoint_max = setpoint.iter().map(|p| p.1 * 100.0).fold(0.0, f64::max);
+    let mut top = super::timeseries::contraction_panel(r, t_max, setpoint_max);
+    top.series.insert(
+        0,
+        Series {
+            label: "setpoint".into(),
+            points: setpoint.iter().map(|(t, x)| (*t, x * 100.0)).collect(),
+            style: 2,
+        },
     );
-    top.series.push(Series {
-        label: "setpoint".into(),
-        points: setpoint.iter().map(|(t, x)| (*t, x * 100.0)).collect(),
-        style: 2,
-    });
-    top.series.push(Series {
-        label: "contraction".into(),
-        points: r
-            .samples
-            .iter()
-            .map(|s| (s.t_s, s.contraction_m * 100.0))
-            .collect(),
-        style: 0,
-    });
     top.legend_title = "".into();
     let mut bottom = Panel::new("time [s]", "valve opening [-]", 0.0..t_max, 0.0..1.05);
     bottom.series.push(Series {

@@ -14,31 +14,12 @@ pub fn chart(r: &SimResult, source: &str) -> Result<Chart, ChartError> {
         return Err(ChartError::NoData("simulation", "no samples".into()));
     };
     let t_max = last.t_s.max(1e-3);
-    let x_max = r
-        .samples
-        .iter()
-        .map(|s| s.contraction_m * 100.0)
-        .fold(0.0, f64::max);
     let p_max = r
         .samples
         .iter()
         .map(|s| s.pressure_pa / 1e3)
         .fold(0.0, f64::max);
-    let mut contraction = Panel::new(
-        "time [s]",
-        "contraction [cm]",
-        0.0..t_max,
-        0.0..nice_max(x_max.max(0.1) * 1.1),
-    );
-    contraction.series.push(Series {
-        label: "contraction".into(),
-        points: r
-            .samples
-            .iter()
-            .map(|s| (s.t_s, s.contraction_m * 100.0))
-            .collect(),
-        style: 0,
-    });
+    let mut contraction = contraction_panel(r, t_max, 0.0);
     contraction.line(
         r.steady_contraction_m * 100.0,
         false,
@@ -84,6 +65,33 @@ pub fn chart(r: &SimResult, source: &str) -> Result<Chart, ChartError> {
         panels: vec![contraction, pressure],
     };
     Ok(Chart::new(ChartKind::Simulation, figure))
+}
+
+/// The contraction of a run's samples against time (cm over s), its axis reaching `x_max_cm` at
+/// least (a closed loop's setpoints); the upper panel of this chart and of the closed-loop chart
+/// ([`control`](super::control)).
+pub(super) fn contraction_panel(r: &SimResult, t_max: f64, x_max_cm: f64) -> Panel {
+    let x_max = r
+        .samples
+        .iter()
+        .map(|s| s.contraction_m * 100.0)
+        .fold(x_max_cm, f64::max);
+    let mut p = Panel::new(
+        "time [s]",
+        "contraction [cm]",
+        0.0..t_max,
+        0.0..nice_max(x_max.max(0.1) * 1.1),
+    );
+    p.series.push(Series {
+        label: "contraction".into(),
+        points: r
+            .samples
+            .iter()
+            .map(|s| (s.t_s, s.contraction_m * 100.0))
+            .collect(),
+        style: 0,
+    });
+    p
 }
 
 /// `chart.svg` and `chart.png` of a simulation.
