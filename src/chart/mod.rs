@@ -353,25 +353,40 @@ impl Chart {
         dir: &str,
         format: OutputFormat,
     ) -> Result<(Files, InlineChart), ChartError> {
-        let mut files = Vec::new();
-        let stem = if dir.is_empty() {
-            self.name.clone()
-        } else {
-            format!("{dir}/{}", self.name)
-        };
-        let (svg, panels) = self.svg_framed()?;
-        if format.svg() {
-            files.push((format!("{stem}.svg"), svg.clone().into_bytes()));
-        }
+        let (svg_file, inline) = self.svg_inline(dir, format)?;
+        let mut files: Files = svg_file.into_iter().collect();
         if format.png() {
-            files.push((format!("{stem}.png"), self.png()?));
+            files.push((self.file(dir, "png"), self.png()?));
         }
+        Ok((files, inline))
+    }
+
+    /// The chart's file with extension `ext` under `dir` (`<dir>/<name>.<ext>`, or
+    /// `<name>.<ext>` when `dir` is empty).
+    fn file(&self, dir: &str, ext: &str) -> String {
+        if dir.is_empty() {
+            format!("{}.{ext}", self.name)
+        } else {
+            format!("{dir}/{}.{ext}", self.name)
+        }
+    }
+
+    /// The SVG, drawn once: its file under `dir` when `format` has SVG, and the chart for a page.
+    fn svg_inline(
+        &self,
+        dir: &str,
+        format: OutputFormat,
+    ) -> Result<(Option<File>, InlineChart), ChartError> {
+        let (svg, panels) = self.svg_framed()?;
+        let file = format
+            .svg()
+            .then(|| (self.file(dir, "svg"), svg.clone().into_bytes()));
         let inline = InlineChart {
             chart: self.clone(),
             svg,
             panels,
         };
-        Ok((files, inline))
+        Ok((file, inline))
     }
 }
 
@@ -410,8 +425,11 @@ pub struct InlineChart {
     pub panels: Vec<PanelFrame>,
 }
 
-/// Rendered files: (relative path, contents).
-pub type Files = Vec<(String, Vec<u8>)>;
+/// A rendered file: (relative path, contents).
+pub type File = (String, Vec<u8>);
+
+/// Rendered files.
+pub type Files = Vec<File>;
 
 /// The folder (relative to a run's output folder) the charts are written to.
 pub const CHART_DIR: &str = "charts";
@@ -500,6 +518,8 @@ pub fn render_spec_alongside<T>(
     let mut files = Vec::new();
     let mut skipped = Vec::new();
     let mut inline = Vec::new();
+    // Per drawable chart: whether its SVG was drawn (and its PNG is kept).
+    let mut svg_drawn = Vec::with_capacity(drawable.len());
     let done = rayon::in_place_scope(|scope| {
         if format.png() {
             let (drawable, pngs) = (&drawable, &mut pngs);
@@ -512,26 +532,18 @@ pub fn render_spec_alongside<T>(
             });
         }
         for chart in &charts {
-            let c = match chart {
-                Ok(c) => c,
+            let drawn = match chart {
+                Ok(c) => c.svg_inline(CHART_DIR, format),
                 Err(why) => {
                     skipped.push(why.clone());
                     continue;
                 }
             };
-            match c.svg_framed() {
-                Ok((svg, panels)) => {
-                    if format.svg() {
-                        files.push((
-                            format!("{CHART_DIR}/{}.svg", c.name),
-                            svg.clone().into_bytes(),
-                        ));
-                    }
-                    inline.push(InlineChart {
-                        chart: c.clone(),
-                        svg,
-                        panels,
-                    });
+            svg_drawn.push(drawn.is_ok());
+            match drawn {
+                Ok((file, i)) => {
+                    files.extend(file);
+                    inline.push(i);
                 }
                 Err(e) if skippable(&e) => skipped.push(e.to_string()),
                 Err(e) => return Err(e),
@@ -542,10 +554,9 @@ pub fn render_spec_alongside<T>(
     let out = done?;
     // A chart whose SVG was drawn has its PNG (the same drawing on another backend); one whose SVG
     // was skipped has none.
-    let drawn_names: Vec<&str> = inline.iter().map(|c| c.chart.name.as_str()).collect();
-    for (c, png) in drawable.iter().zip(pngs) {
-        if drawn_names.contains(&c.name.as_str()) {
-            files.push((format!("{CHART_DIR}/{}.png", c.name), png?));
+    for ((c, png), svg_ok) in drawable.iter().zip(pngs).zip(svg_drawn) {
+        if svg_ok {
+            files.push((c.file(CHART_DIR, "png"), png?));
         }
     }
     Ok((files, skipped, inline, out))
