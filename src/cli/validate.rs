@@ -35,6 +35,11 @@ pub struct ValidateArgs {
     /// (friction, bladder_stiffness, bladder_thickness, wall). Default: friction,bladder_stiffness.
     #[arg(long, value_name = "LIST", requires = "cv")]
     pub fit: Option<String>,
+    /// Also report the floor: the error no model of the muscle's state can go below on these
+    /// rows (rows of one braid, fixture, bladder and pressure at the same L/L_y, or under the
+    /// same load, that measured differently).
+    #[arg(long)]
+    pub floor: bool,
 }
 
 /// `--format` values.
@@ -66,6 +71,7 @@ struct ValidateRequest {
     format: Format,
     family: Option<crate::spec::MuscleFamily>,
     cv_fit: Option<Vec<crate::calibrate::Param>>,
+    floor: bool,
 }
 
 fn parse_models(raw: &[String]) -> Result<Vec<ModelId>, CliError> {
@@ -126,6 +132,7 @@ impl ValidateArgs {
         }
         Ok(ValidateRequest {
             cv_fit,
+            floor: self.floor,
             isometric,
             concentric,
             models,
@@ -155,6 +162,12 @@ pub(super) fn validate(args: ValidateArgs) -> Result<(), CliError> {
         let cv = crate::validate::cv::cross_validate(iso, req.concentric.as_ref(), fit)
             .map_err(|e| input(anyhow::anyhow!("--cv prototype: {e}")))?;
         v.cross_validation = Some(cv);
+    }
+    if req.floor {
+        v.floor = Some(crate::validate::floor::floor(
+            req.isometric.as_ref(),
+            req.concentric.as_ref(),
+        ));
     }
     write_stdout(&req.format.renderer().render(&v))
 }

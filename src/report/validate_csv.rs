@@ -105,6 +105,26 @@ impl ValidationFormat for CsvFormat {
                 );
             }
         }
+        if let Some(fl) = &v.floor {
+            // The floor per prototype as a fourth table, after one blank line.
+            out.push_str(
+                "\nfloor_prototype,table,rows,replicate_rows,force_rms_n,force_rms_pct_of_max,contraction_bias_cm,contraction_mae_cm\n",
+            );
+            for p in fl.isometric.iter().flat_map(|i| &i.per_prototype) {
+                let _ = writeln!(
+                    out,
+                    "{},isometric,{},{},{:.3},{:.3},,",
+                    p.prototype, p.rows, p.replicate_rows, p.rms_n, p.rms_pct_of_max
+                );
+            }
+            for p in fl.concentric.iter().flat_map(|c| &c.per_prototype) {
+                let _ = writeln!(
+                    out,
+                    "{},concentric,{},{},,,{:.3},{:.3}",
+                    p.prototype, p.rows, p.replicate_rows, p.bias_cm, p.mae_cm
+                );
+            }
+        }
         out
     }
 }

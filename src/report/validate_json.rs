@@ -115,6 +115,11 @@ impl ValidationFormat for JsonFormat {
             round_all(&mut o);
             out["cross_validation"] = o;
         }
+        if let Some(f) = &v.floor {
+            let mut o = serde_json::to_value(f).expect("floor serialises");
+            round_all(&mut o);
+            out["floor"] = o;
+        }
         let mut s = serde_json::to_string_pretty(&out).expect("json serialises");
         s.push('\n');
         s

@@ -19,11 +19,13 @@ use crate::model::{GaugePressure, ModelError, ModelId, Motion, Muscle};
 use crate::spec::MuscleFamily;
 
 pub mod cv;
+pub mod floor;
 
 /// The isometric table columns (`n,d_o_cm,end_cm,pressure_kpa,length_cm[,max_force_n]
-/// [,bladder_cm][,thesis_force_model_rms_n]`); the last is the thesis's own model error for the
-/// row's test, RMS over its 0–207 kPa pressure ramp (Tables ).
-pub const ISOMETRIC_COLUMNS: [Column; 8] = [
+/// [,bladder_cm][,thesis_force_model_rms_n][,thesis_chou_hannaford_rms_n]`); the last two are the
+/// thesis's own model error and its Chou–Hannaford error for the row's test, each an RMS over
+/// its 0–207 kPa pressure ramp (Tables ).
+pub const ISOMETRIC_COLUMNS: [Column; 9] = [
     Column {
         name: "n",
         example: "2",
@@ -62,6 +64,11 @@ pub const ISOMETRIC_COLUMNS: [Column; 8] = [
     Column {
         name: "thesis_force_model_rms_n",
         example: "14.2",
+        required: false,
+    },
+    Column {
+        name: "thesis_chou_hannaford_rms_n",
+        example: "114.6",
         required: false,
     },
 ];
@@ -203,6 +210,8 @@ pub struct Validation {
     pub per_prototype: Vec<(ModelId, Vec<PrototypeSummary>)>,
     /// Leave-one-prototype-out figures (`--cv prototype`), if asked for.
     pub cross_validation: Option<cv::CrossValidation>,
+    /// The error the rows leave to any model of the state (`--floor`), if asked for.
+    pub floor: Option<floor::Floor>,
 }
 
 fn rms(xs: &[f64]) -> Option<f64> {
@@ -489,5 +498,6 @@ pub fn validate_with(
         summary,
         per_prototype,
         cross_validation: None,
+        floor: None,
     }
 }
