@@ -186,3 +186,81 @@ fn export_fit_errors_match_bpm_export() {
         );
     }
 }
+
+#[test]
+fn floor_table_matches_bpm_validate_floor() {
+    let out = bpm()
+        .args([
+            "validate",
+            "--floor",
+            "--model",
+            "force-based",
+            "--format",
+            "json",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let text = readme();
+    let fl = &v["floor"];
+    let find = |list: &Value, key: &str| -> Value {
+        list.as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["prototype"] == key)
+            .unwrap()
+            .clone()
+    };
+    let iso = &fl["isometric"]["per_prototype"];
+    let per = &v["per_prototype"]["force-based"];
+    for key in ["n1_D1.9_E2.5_B2", "n2_D1.9_E2.5_B2", "n3_D1.9_E2.5_B2"] {
+        let (p, m) = (find(iso, key), find(per, key));
+        let f = |v: &Value, k: &str| v[k].as_f64().unwrap();
+        let lead = if key.starts_with("n1") {
+            " of its largest force"
+        } else {
+            ""
+        };
+        let row = format!(
+            "| {} (isometric) | {} of 6 | {:.1} N, {:.1} %{lead} | {:.1} N, {:.1} % |",
+            key.trim_end_matches("_B2"),
+            p["replicate_rows"],
+            f(&p, "rms_n"),
+            f(&p, "rms_pct_of_max"),
+            f(&m, "force_rms_n"),
+            f(&m, "force_rms_pct_of_max")
+        );
+        assert!(text.contains(&row), "README lacks\n{row}");
+    }
+    let con = &fl["concentric"]["per_prototype"];
+    for key in ["n1_D1.9_E1.3_B2", "n3_D1.9_E1.3_B2"] {
+        let (p, m) = (find(con, key), find(per, key));
+        let signed = |x: f64| format!("{x:+.2}").replace('-', "−");
+        let row = format!(
+            "| {} (contraction) | 6 of 6 | bias {} cm | {} cm |",
+            key.trim_end_matches("_B2"),
+            signed(p["bias_cm"].as_f64().unwrap()),
+            signed(m["contraction_bias_cm"].as_f64().unwrap())
+        );
+        assert!(text.contains(&row), "README lacks\n{row}");
+    }
+    let iso = &fl["isometric"];
+    let con = &fl["concentric"];
+    for phrase in [
+        format!(
+            "MAPE of at least {:.1} %",
+            iso["mape_floor_pct"].as_f64().unwrap()
+        ),
+        format!(
+            "within {:.1} % of its largest force",
+            iso["minimax_rms_pct_of_max"].as_f64().unwrap()
+        ),
+        format!(
+            "within ±{:.2} cm at best",
+            con["minimax_abs_bias_cm"].as_f64().unwrap()
+        ),
+    ] {
+        assert!(text.contains(&phrase), "README lacks \"{phrase}\"");
+    }
+}

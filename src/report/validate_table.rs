@@ -188,7 +188,7 @@ fn floor(f: &crate::validate::floor::Floor, out: &mut String) {
             }
             let _ = writeln!(
                 out,
-                "isometric MAPE at least {:.1} % over {} rows; every prototype's RMS within {:.2} % of its largest force at best",
+                "isometric MAPE at least {:.1} % over {} rows; every prototype's RMS within {:.1} % of its largest force at best",
                 iso.mape_floor_pct, iso.rows, iso.minimax_rms_pct_of_max
             );
         }
