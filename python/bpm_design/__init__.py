@@ -519,6 +519,7 @@ def validate(
     concentric: Any = None,
     models: Optional[Iterable[str]] = None,
     muscle: Optional["Muscle"] = None,
+    floor: bool = False,
 ) -> dict:
     """Put the static models next to measured data, as ``bpm validate --format json``.
 
@@ -527,12 +528,15 @@ def validate(
     deflated_length_cm[, contraction_cm]): CSV paths, CSV text, DataFrames or dicts of
     columns; both None: the thesis tables A-1/A-2 and A-5/A-6. ``models``: ids of
     :data:`MODELS` (default all). ``muscle``: a Muscle whose materials replace the doumit-pet
-    preset's for every row (e.g. a calibrated one). Returns the JSON report as a dict.
+    preset's for every row (e.g. a calibrated one). ``floor``: also the error the rows leave
+    to any model of the state (``bpm validate --floor``, key ``floor``). Returns the JSON
+    report as a dict.
     """
     iso = None if isometric is None else _table_text(isometric, "isometric")
     con = None if concentric is None else _table_text(concentric, "concentric")
     ids = None if models is None else [models] if isinstance(models, str) else list(models)
-    return json.loads(_native._validate(iso, con, ids, None if muscle is None else muscle._m))
+    native = None if muscle is None else muscle._m
+    return json.loads(_native._validate(iso, con, ids, native, floor))
 
 
 class Simulation(dict):

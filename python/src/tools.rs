@@ -18,16 +18,18 @@ fn data_error(e: bpm_design::data::DataError) -> Error {
     Error::Input(e.to_string())
 }
 
-/// _validate(isometric, concentric, models, muscle) -> str (the JSON of `bpm validate
-/// --format json`). Tables are (name, CSV text); both None: the thesis tables.
+/// _validate(isometric, concentric, models, muscle, floor) -> str (the JSON of `bpm validate
+/// --format json`, with `--floor` when `floor`). Tables are (name, CSV text); both None: the
+/// thesis tables.
 #[pyfunction]
-#[pyo3(signature = (isometric = None, concentric = None, models = None, muscle = None))]
+#[pyo3(signature = (isometric = None, concentric = None, models = None, muscle = None, floor = false))]
 fn _validate(
     py: Python<'_>,
     isometric: Option<(String, String)>,
     concentric: Option<(String, String)>,
     models: Option<Vec<String>>,
     muscle: Option<PyMuscle>,
+    floor: bool,
 ) -> PyRes<String> {
     run_detached(py, move || {
         let mut ids: Vec<ModelId> = Vec::new();
@@ -58,7 +60,14 @@ fn _validate(
             ),
         };
         let family = muscle.map(|m| MuscleFamily::from_muscle(m.source.clone(), m.inner.clone()));
-        let v = bpm_design::validate::validate(iso.as_ref(), con.as_ref(), &ids, family.as_ref());
+        let mut v =
+            bpm_design::validate::validate(iso.as_ref(), con.as_ref(), &ids, family.as_ref());
+        if floor {
+            v.floor = Some(bpm_design::validate::floor::floor(
+                iso.as_ref(),
+                con.as_ref(),
+            ));
+        }
         Ok(bpm_design::report::Format::Json.renderer().render(&v))
     })
 }

@@ -69,6 +69,10 @@ def test_validate_equals_bpm_validate_json(bpm):
     assert bd.validate() == cli
     one = bd.validate(models=["force-based"])
     assert one == json.loads(bpm("validate", "--format", "json", "--model", "force-based").stdout)
+    floor = bd.validate(models=["force-based"], floor=True)
+    cli = json.loads(bpm("validate", "--floor", "--format", "json", "--model", "force-based").stdout)
+    assert floor == cli and "floor" not in one
+    assert floor["floor"]["concentric"]["minimax_abs_bias_cm"] > 0.5
 
 
 def test_broadcasting_shapes():
