@@ -9,10 +9,14 @@
 //!   line through both, labelled with its D_o, n and pressure, and ringed where it reads.
 //!
 //! Which braid angles define stroke and force follows the spec's criterion. Thesis: stroke
-//! L(20°) − L(40°), force at 30° (the thesis chart). Full-stroke: the stroke the sweep judges
-//! depends on the force and so on the pressure, which a per-D_o curve cannot show; the chart draws
-//! the stroke from the rest angle to 40°, L(rest) − L(40°), and the force at the *end* of the
-//! required stroke (where it is smallest), and says so in its subtitle.
+//! L(20°) − L(40°), force at 30° (the thesis chart). Full-stroke: a muscle passes when it still
+//! pulls the required force at the end of the required stroke from its rest angle, so the chart
+//! draws what decides that. Left, the *usable stroke*: the longest contraction from L(rest) over
+//! which the force stays at or above the required force (capped at the braid's shortest
+//! length), at one pressure, the best candidate's, since it depends on the pressure. Right, the
+//! force at the end of the required stroke (where it is smallest). A muscle at that pressure
+//! passes exactly where its stroke curve reaches the required-stroke line, which is where its
+//! force curve reaches the required-force line; the subtitle says so.
 //!
 //! Curves use the force-based model on the frustum geometry with the fixture ratio d/D_o of the
 //! best candidate, the same functions the sweep evaluates.
@@ -25,6 +29,7 @@ use super::{
 use crate::model::Muscle;
 use crate::model::force::Motion;
 use crate::model::geometry;
+use crate::model::roots::brent;
 use crate::spec::{Criterion, DesignSpec, Mode, MuscleFamily, THESIS_ANGLES};
 use crate::sweep::{Candidate, SweepState};
 
@@ -53,6 +58,9 @@ pub struct ConcentricParams {
     pub fixture_ratio: f64,
     /// n of the force curves.
     pub force_turns: f64,
+    /// Gauge pressure of the full-stroke criterion's usable-stroke curves, Pa (the best
+    /// candidate's; unused by the thesis criterion, whose stroke does not depend on it).
+    pub stroke_pressure_pa: f64,
     /// Candidates to draw, with their rank (0 = nearest miss).
     pub candidates: Vec<(usize, Candidate)>,
     /// Extra subtitle lines.
@@ -98,6 +106,8 @@ impl ConcentricParams {
             pressures_pa: ps,
             fixture_ratio: best.map_or_else(|| nearest(&g.fixture_ratio, 1.0), |b| b.fixture_ratio),
             force_turns: best.map_or_else(|| g.turns[g.turns.len() / 2], |b| b.turns),
+            stroke_pressure_pa: best
+                .map_or_else(|| g.pressure_pa[g.pressure_pa.len() / 2], |b| b.pressure_pa),
             candidates: marked_candidates(state, 3, 0.03 * (hi - lo)),
             notes: Vec::new(),
         })
@@ -120,6 +130,7 @@ impl ConcentricParams {
             let c = state.top.items[i].clone();
             p.fixture_ratio = c.fixture_ratio;
             p.force_turns = 3.0;
+            p.stroke_pressure_pa = c.pressure_pa;
             p.candidates = vec![(i + 1, c)];
         }
         p.notes
@@ -153,20 +164,36 @@ impl ConcentricParams {
         ))
     }
 
-    /// The braid angles the drawn stroke runs between: (rest, contracted).
-    fn stroke_angles(&self) -> (f64, f64) {
+    /// The drawn stroke of muscle `m` at gauge pressure `p_pa`, m. Thesis: L(20°) − L(40°).
+    /// Full-stroke: the usable stroke, L(rest) − L(θ*) with θ* the largest braid angle up to the
+    /// braid's contracted limit at which the force is still the required force (the force falls
+    /// as the muscle contracts; zero when it does not even pull it at rest).
+    fn drawn_stroke(&self, m: &Muscle, p_pa: f64) -> Option<f64> {
         match self.criterion {
-            Criterion::Thesis => (THESIS_ANGLES.0, THESIS_ANGLES.2),
-            Criterion::FullStroke { rest_angle } => (rest_angle, THESIS_ANGLES.2),
+            Criterion::Thesis => {
+                let a = geometry::frustum_shape(m, THESIS_ANGLES.0).ok()?;
+                let b = geometry::frustum_shape(m, THESIS_ANGLES.2).ok()?;
+                Some(a.length_m - b.length_m)
+            }
+            Criterion::FullStroke { rest_angle } => self.usable_stroke(m, rest_angle, p_pa),
         }
     }
 
-    /// The drawn stroke of muscle `m`, m: its length at the rest angle less that at the end.
-    fn drawn_stroke(&self, m: &Muscle) -> Option<f64> {
-        let (rest, end) = self.stroke_angles();
-        let a = geometry::frustum_shape(m, rest).ok()?;
-        let b = geometry::frustum_shape(m, end).ok()?;
-        Some(a.length_m - b.length_m)
+    /// The full-stroke usable stroke of `m` from `rest` (rad) at `p_pa`, m (see
+    /// [`ConcentricParams::drawn_stroke`]).
+    fn usable_stroke(&self, m: &Muscle, rest: f64, p_pa: f64) -> Option<f64> {
+        let l_rest = geometry::frustum_shape(m, rest).ok()?.length_m;
+        let limit = geometry::frustum_angle_range(m).ok()?.1;
+        let surplus = |t: f64| force_at(m, t, p_pa, self.motion).map(|f| f - self.force_n);
+        if surplus(rest)? < 0.0 {
+            return Some(0.0);
+        }
+        let end = if surplus(limit)? >= 0.0 {
+            limit
+        } else {
+            brent(|t| surplus(t).unwrap_or(f64::NAN), rest, limit, 1e-10).ok()?
+        };
+        Some(l_rest - geometry::frustum_shape(m, end).ok()?.length_m)
     }
 
     /// The left quadrant's curves: the stroke (cm) against D_o (cm), one per n.
@@ -176,7 +203,8 @@ impl ConcentricParams {
         for (i, &n) in self.turns.iter().enumerate() {
             let pts = longest_run(ds.iter().map(|&d| {
                 let m = self.family.build(n, d, r * d).ok()?;
-                Some((self.drawn_stroke(&m)? * 100.0, d * 100.0))
+                let s = self.drawn_stroke(&m, self.stroke_pressure_pa)?;
+                Some((s * 100.0, d * 100.0))
             }));
             let best = self.candidates.first().is_some_and(|(_, c)| c.turns == n);
             left.push(Series {
@@ -305,13 +333,13 @@ impl ConcentricParams {
             let yd = c.d_o_m * 100.0;
             lp.line(yd, false, LineKind::Candidate, Some(label.clone()));
             rp.line(yd, false, LineKind::Candidate, Some(label));
-            // Ring the candidate where it reads on the drawn quantities: the stroke between the
-            // drawn angles (its own d/D_o) and the judged force (at 30°, or at the stroke's end).
+            // Ring the candidate where it reads on the drawn quantities, with its own d/D_o and
+            // pressure: the drawn stroke and the judged force (at 30°, or at the stroke's end).
             let drawn = self
                 .family
                 .build(c.turns, c.d_o_m, c.end_diameter_m)
                 .ok()
-                .and_then(|m| self.drawn_stroke(&m));
+                .and_then(|m| self.drawn_stroke(&m, c.pressure_pa));
             if let Some(s) = drawn {
                 lp.marks.push((s * 100.0, yd));
             }
@@ -326,8 +354,10 @@ impl ConcentricParams {
                 "thesis criterion: stroke = L(20°) − L(40°), force at 30°".to_string()
             }
             Criterion::FullStroke { rest_angle } => format!(
-                "full-stroke criterion: stroke drawn = L({}°) − L(40°); force drawn at the end of the required {} cm stroke (its smallest value)",
+                "full-stroke criterion: stroke drawn = the longest contraction from L({}°) that still pulls {} N, at {} kPa; force drawn at the end of the required {} cm stroke (its smallest value)",
                 trim(rest_angle.to_degrees(), 1),
+                trim(self.force_n, 1),
+                kpa(self.stroke_pressure_pa),
                 trim(self.stroke_m * 100.0, 2)
             ),
         };
@@ -355,4 +385,70 @@ fn max_x(series: &[Series], extra: f64) -> f64 {
         .iter()
         .flat_map(|s| s.points.iter().map(|p| p.0))
         .fold(extra, f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::{self, Shard};
+
+    /// A full-stroke spec whose feasibility boundary crosses the drawn D_o range.
+    const SPEC: &str = r#"
+name = "full-stroke chart check"
+mode = "concentric"
+[requirement]
+force = "300 N"
+stroke = "5 cm"
+[design]
+criterion = "full-stroke"
+[sweep]
+d_o = { from = "1 cm", to = "3 cm", steps = 21 }
+n = { from = 2, to = 4 }
+pressure = { from = "150 kPa", to = "250 kPa", steps = 3 }
+fixture_ratio = { from = 1.0, to = 1.0, steps = 1 }
+"#;
+
+    #[test]
+    fn full_stroke_quadrants_agree_on_which_muscles_pass() {
+        let spec = crate::spec::parse("check.toml", SPEC, std::path::Path::new(".")).unwrap();
+        let state = sweep::run(&spec, Shard::ALL, &|_| {});
+        let p = ConcentricParams::from_spec(&spec, &state).unwrap();
+        let Criterion::FullStroke { rest_angle } = p.criterion else {
+            panic!("full-stroke spec");
+        };
+        let (mut pass, mut fail) = (0, 0);
+        for i in 0..=40 {
+            let d = 0.01 + 0.0005 * f64::from(i);
+            let m = p
+                .family
+                .build(p.force_turns, d, p.fixture_ratio * d)
+                .unwrap();
+            let Some(usable) = p.drawn_stroke(&m, p.stroke_pressure_pa) else {
+                continue;
+            };
+            // The right quadrant's judgement: the force at the end of the required stroke.
+            let l0 = geometry::frustum_shape(&m, rest_angle).unwrap().length_m;
+            let Ok(t) = geometry::frustum_angle_at_length(&m, l0 - p.stroke_m) else {
+                continue;
+            };
+            let f = force_at(&m, t, p.stroke_pressure_pa, p.motion).unwrap();
+            assert_eq!(
+                usable >= p.stroke_m,
+                f >= p.force_n,
+                "D_o {d}: {usable} m, {f} N"
+            );
+            if f >= p.force_n { pass += 1 } else { fail += 1 }
+        }
+        assert!(
+            pass > 0 && fail > 0,
+            "the boundary lies in the range: {pass}/{fail}"
+        );
+        // The best candidate passes: its usable stroke reaches the requirement.
+        let (_, best) = &p.candidates[0];
+        let m = p
+            .family
+            .build(best.turns, best.d_o_m, best.end_diameter_m)
+            .unwrap();
+        assert!(p.drawn_stroke(&m, best.pressure_pa).unwrap() >= p.stroke_m - 1e-9);
+    }
 }
