@@ -312,8 +312,30 @@ pub fn render(
     partial: Option<crate::sweep::Shard>,
     skipped_charts: &[String],
 ) -> String {
-    let ranked = &speed.ranked;
     let mut out = String::new();
+    header(spec, partial, &mut out);
+    sweep_section(spec, st, &mut out);
+    for why in skipped_charts {
+        let _ = writeln!(out, "Chart not drawn: {why}.\n");
+    }
+    if let Some(s) = nearest {
+        let _ = writeln!(out, "**No feasible design:** {s}.\n");
+    }
+    if let Some(v) = speed_verdict(speed) {
+        let _ = writeln!(out, "**No feasible design:** {v}.\n");
+    }
+    if !speed.ranked.is_empty() {
+        best_section(spec, st, &speed.ranked, &mut out);
+    }
+    speed_section(spec, speed, &mut out);
+    shortfall_section(st, &mut out);
+    let _ = writeln!(out, "\n## Spec\n\n```toml\n{}\n```", spec.text.trim_end());
+    out
+}
+
+/// The title, the partial-result warning of a shard, and the requirement, limits, family and
+/// ranking.
+fn header(spec: &DesignSpec, partial: Option<crate::sweep::Shard>, out: &mut String) {
     let _ = writeln!(out, "# Design report: {}\n", spec.name);
     if let Some(sh) = partial {
         let _ = writeln!(
@@ -343,6 +365,10 @@ pub fn render(
         "- Ranking: {} (lower first; ties by force margin)\n",
         spec.objective.name()
     );
+}
+
+/// `## Sweep`: the axes and how many candidates were evaluated, impossible and feasible.
+fn sweep_section(spec: &DesignSpec, st: &SweepState, out: &mut String) {
     let g = &spec.grid;
     let _ = writeln!(out, "## Sweep\n");
     let _ = writeln!(out, "| axis | values |\n|---|---|");
@@ -377,86 +403,89 @@ pub fn render(
     if let Some((_, why)) = &st.invalid_reason {
         let _ = writeln!(out, "Impossible geometry, for example: {why}.\n");
     }
-    for why in skipped_charts {
-        let _ = writeln!(out, "Chart not drawn: {why}.\n");
-    }
-    if let Some(s) = nearest {
-        let _ = writeln!(out, "**No feasible design:** {s}.\n");
-    }
-    if let Some(v) = speed_verdict(speed) {
-        let _ = writeln!(out, "**No feasible design:** {v}.\n");
-    }
-    if let Some(best) = ranked.first() {
-        let _ = writeln!(out, "## Best candidates\n");
+}
+
+/// `## Best candidates`: the top ten (non-empty `ranked`) and why rank 1 is first.
+fn best_section(spec: &DesignSpec, st: &SweepState, ranked: &[Candidate], out: &mut String) {
+    let _ = writeln!(out, "## Best candidates\n");
+    let _ = writeln!(
+        out,
+        "| rank | n | D_o | d | p | rest L | stroke / op. L | force | margin | air/stroke | score |\n|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    for (i, c) in ranked.iter().take(10).enumerate() {
+        let sl = c
+            .stroke_m
+            .or(c.operating_length_m)
+            .map_or("".into(), |x| q(x, Dimension::Length));
         let _ = writeln!(
             out,
-            "| rank | n | D_o | d | p | rest L | stroke / op. L | force | margin | air/stroke | score |\n|---|---|---|---|---|---|---|---|---|---|---|"
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {:+.1} % | {:.3} L | {:.4e} |",
+            i + 1,
+            c.turns,
+            q(c.d_o_m, Dimension::Length),
+            q(c.end_diameter_m, Dimension::Length),
+            q(c.pressure_pa, Dimension::Pressure),
+            q(c.rest_length_m, Dimension::Length),
+            sl,
+            q(c.force_n, Dimension::Force),
+            c.force_margin * 100.0,
+            c.air_m3 * 1e3,
+            c.score
         );
-        for (i, c) in ranked.iter().take(10).enumerate() {
-            let sl = c
-                .stroke_m
-                .or(c.operating_length_m)
-                .map_or("".into(), |x| q(x, Dimension::Length));
+    }
+    let best = &ranked[0];
+    let _ = writeln!(out, "\n### Why rank 1\n");
+    let _ = write!(
+        out,
+        "{}: it has {} — the best of the {} feasible candidates",
+        design_vars(best),
+        metric(best, &spec.objective),
+        st.feasible
+    );
+    if let Some(second) = ranked.get(1) {
+        let _ = write!(out, " (rank 2 has {})", metric(second, &spec.objective));
+    }
+    let _ = writeln!(out, ".");
+    best_reading(spec, best, out);
+    thesis_physics_note(spec, best, out);
+}
+
+/// What the best candidate delivers: its force over the stroke, or its sealed operating point.
+fn best_reading(spec: &DesignSpec, best: &Candidate, out: &mut String) {
+    match spec.mode {
+        Mode::Concentric { .. } => {
             let _ = writeln!(
                 out,
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {:+.1} % | {:.3} L | {:.4e} |",
-                i + 1,
-                c.turns,
-                q(c.d_o_m, Dimension::Length),
-                q(c.end_diameter_m, Dimension::Length),
-                q(c.pressure_pa, Dimension::Pressure),
-                q(c.rest_length_m, Dimension::Length),
-                sl,
-                q(c.force_n, Dimension::Force),
-                c.force_margin * 100.0,
-                c.air_m3 * 1e3,
-                c.score
+                "It gives {} (from {} at rest to {} at the end of the stroke), {:+.1} % over the requirement, over a stroke of {}, \
+                 at most {} wide.\n",
+                q(best.force_n, Dimension::Force),
+                q(best.force_max_n.unwrap_or(f64::NAN), Dimension::Force),
+                q(best.force_min_n.unwrap_or(f64::NAN), Dimension::Force),
+                best.force_margin * 100.0,
+                q(best.stroke_m.unwrap_or(0.0), Dimension::Length),
+                q(best.max_diameter_m, Dimension::Length)
             );
         }
-        let _ = writeln!(out, "\n### Why rank 1\n");
-        let _ = write!(
-            out,
-            "{}: it has {} — the best of the {} feasible candidates",
-            design_vars(best),
-            metric(best, &spec.objective),
-            st.feasible
-        );
-        if let Some(second) = ranked.get(1) {
-            let _ = write!(out, " (rank 2 has {})", metric(second, &spec.objective));
+        Mode::Isometric { .. } => {
+            let _ = writeln!(
+                out,
+                "At an operating length of {} the sealed muscle gives {} with a stiffness of {} at {} gauge; charged at {} long.\n",
+                q(best.operating_length_m.unwrap_or(0.0), Dimension::Length),
+                q(best.force_n, Dimension::Force),
+                q(best.stiffness_n_per_m.unwrap_or(0.0), Dimension::Stiffness),
+                q(
+                    best.operating_pressure_pa.unwrap_or(0.0),
+                    Dimension::Pressure
+                ),
+                q(best.rest_length_m, Dimension::Length)
+            );
         }
-        let _ = writeln!(out, ".");
-        match spec.mode {
-            Mode::Concentric { .. } => {
-                let _ = writeln!(
-                    out,
-                    "It gives {} (from {} at rest to {} at the end of the stroke), {:+.1} % over the requirement, over a stroke of {}, \
-                     at most {} wide.\n",
-                    q(best.force_n, Dimension::Force),
-                    q(best.force_max_n.unwrap_or(f64::NAN), Dimension::Force),
-                    q(best.force_min_n.unwrap_or(f64::NAN), Dimension::Force),
-                    best.force_margin * 100.0,
-                    q(best.stroke_m.unwrap_or(0.0), Dimension::Length),
-                    q(best.max_diameter_m, Dimension::Length)
-                );
-            }
-            Mode::Isometric { .. } => {
-                let _ = writeln!(
-                    out,
-                    "At an operating length of {} the sealed muscle gives {} with a stiffness of {} at {} gauge; charged at {} long.\n",
-                    q(best.operating_length_m.unwrap_or(0.0), Dimension::Length),
-                    q(best.force_n, Dimension::Force),
-                    q(best.stiffness_n_per_m.unwrap_or(0.0), Dimension::Stiffness),
-                    q(
-                        best.operating_pressure_pa.unwrap_or(0.0),
-                        Dimension::Pressure
-                    ),
-                    q(best.rest_length_m, Dimension::Length)
-                );
-            }
-        }
-        thesis_physics_note(spec, best, &mut out);
     }
-    speed_section(spec, speed, &mut out);
+}
+
+/// `## What fell short`: how many candidates miss each requirement or limit, and the nearest
+/// misses.
+fn shortfall_section(st: &SweepState, out: &mut String) {
     let _ = writeln!(out, "## What fell short\n");
     let infeasible = st.evaluated - st.feasible;
     let _ = writeln!(
@@ -474,6 +503,4 @@ pub fn render(
             let _ = writeln!(out, "- {}: {}", design_vars(c), misses_text(c));
         }
     }
-    let _ = writeln!(out, "\n## Spec\n\n```toml\n{}\n```", spec.text.trim_end());
-    out
 }
