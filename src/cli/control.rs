@@ -303,6 +303,70 @@ fn analyze(a: AnalyzeArgs) -> Result<(), CliError> {
 fn simulate(a: ControlSimulateArgs, ctx: Ctx) -> Result<(), CliError> {
     use crate::simulate as sim;
     let v = a.valves.resolve()?;
+    let (period, duration) = timing(&a)?;
+    let setpoints = csim::parse_setpoints(&a.setpoints)
+        .map_err(|e| input(anyhow::anyhow!("--setpoints: {e}")))?;
+    let disturbances = match &a.disturbance {
+        Some(d) => {
+            csim::parse_disturbances(d).map_err(|e| input(anyhow::anyhow!("--disturbance: {e}")))?
+        }
+        None => Vec::new(),
+    };
+    let (muscle, source) =
+        super::simulate::named_muscle(a.prototype.as_deref(), a.muscle.as_deref())?
+            .expect("clap requires --prototype or --muscle");
+    let deflated = sim::default_deflated_length(&muscle).map_err(input)?;
+    let placeholder = vec![crate::model::dynamics::Phase {
+        kind: crate::model::dynamics::PhaseKind::Hold,
+        duration_s: duration,
+        opening: 0.0,
+    }];
+    let config = sim::config(
+        v.supply_pa,
+        v.mass_kg,
+        v.inlet_m2,
+        v.exhaust_m2,
+        v.basis,
+        placeholder,
+        a.ng,
+        deflated,
+        None,
+    );
+    let req = ControlRequest {
+        muscle,
+        source,
+        config,
+        setpoints,
+        disturbances,
+        gains: gain_source(&a)?,
+        period_s: period,
+        duration_s: duration,
+    };
+    csim::check(&req).map_err(|e| input(anyhow::anyhow!("{e}")))?;
+    let outcome = csim::run_loop(&req).map_err(|e| input(anyhow::anyhow!("{e}")))?;
+    let files = csim::files(&req, &outcome).map_err(|e| CliError::Internal(anyhow::anyhow!(e)))?;
+    let owner = crate::output::Owner::new("control simulate", "a closed-loop simulation");
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(&a, &req.source));
+    write_result(ctx, &out, &owner, &files, &file_inputs(&a))?;
+    for s in csim::steps(&req, &outcome.result) {
+        ctx.note(&format!(
+            "step at {} s to {} cm: overshoot {} %, settled {}, steady error {} cm",
+            s.at_s,
+            s.target_cm,
+            s.overshoot_pct,
+            s.settling_time_s
+                .map_or("never".into(), |v| format!("after {v} s")),
+            s.steady_error_cm
+        ));
+    }
+    Ok(())
+}
+
+/// `--sample-time` and `--duration` in s, refused up front when the run would be unbounded.
+fn timing(a: &ControlSimulateArgs) -> Result<(f64, f64), CliError> {
     let period = quantity("sample-time", &a.sample_time, Dimension::Time)?;
     let duration = quantity("duration", &a.duration, Dimension::Time)?;
     if !(period > 0.0 && period <= 1.0) {
@@ -333,41 +397,18 @@ fn simulate(a: ControlSimulateArgs, ctx: Ctx) -> Result<(), CliError> {
             periods * 1e-4
         )));
     }
-    let setpoints = csim::parse_setpoints(&a.setpoints)
-        .map_err(|e| input(anyhow::anyhow!("--setpoints: {e}")))?;
-    let disturbances = match &a.disturbance {
-        Some(d) => {
-            csim::parse_disturbances(d).map_err(|e| input(anyhow::anyhow!("--disturbance: {e}")))?
-        }
-        None => Vec::new(),
-    };
-    let (muscle, source) =
-        super::simulate::named_muscle(a.prototype.as_deref(), a.muscle.as_deref())?
-            .expect("clap requires --prototype or --muscle");
-    let deflated = sim::default_deflated_length(&muscle).map_err(input)?;
-    let placeholder = vec![crate::model::dynamics::Phase {
-        kind: crate::model::dynamics::PhaseKind::Hold,
-        duration_s: duration,
-        opening: 0.0,
-    }];
-    let config = sim::config(
-        v.supply_pa,
-        v.mass_kg,
-        v.inlet_m2,
-        v.exhaust_m2,
-        v.basis,
-        placeholder,
-        a.ng,
-        deflated,
-        None,
-    );
-    let gains = match (&a.gains, &a.tune) {
+    Ok((period, duration))
+}
+
+/// The gains: a `--gains` file, or `--tune auto` with its damping and natural frequencies.
+fn gain_source(a: &ControlSimulateArgs) -> Result<GainSource, CliError> {
+    match (&a.gains, &a.tune) {
         (Some(path), _) => {
             let body = read_text(path)?;
-            GainSource::Given(
+            Ok(GainSource::Given(
                 csim::parse_gains(&path.display().to_string(), &body)
                     .map_err(|e| input(anyhow::anyhow!("--gains: {e}")))?,
-            )
+            ))
         }
         (None, Some(t)) if t == "auto" => {
             let parts: Vec<&str> = a.natural_frequency.split(',').collect();
@@ -392,32 +433,21 @@ fn simulate(a: ControlSimulateArgs, ctx: Ctx) -> Result<(), CliError> {
                     a.damping
                 )));
             }
-            GainSource::Auto {
+            Ok(GainSource::Auto {
                 zeta: a.damping,
                 wn_contraction: c,
                 wn_relaxation: r,
-            }
+            })
         }
-        (None, Some(t)) => {
-            return Err(input(anyhow::anyhow!(
-                "--tune: \"{t}\" is not a tuning method; the one there is: --tune auto"
-            )));
-        }
+        (None, Some(t)) => Err(input(anyhow::anyhow!(
+            "--tune: \"{t}\" is not a tuning method; the one there is: --tune auto"
+        ))),
         (None, None) => unreachable!("clap requires --gains or --tune"),
-    };
-    let req = ControlRequest {
-        muscle,
-        source,
-        config,
-        setpoints,
-        disturbances,
-        gains,
-        period_s: period,
-        duration_s: duration,
-    };
-    csim::check(&req).map_err(|e| input(anyhow::anyhow!("{e}")))?;
-    let outcome = csim::run_loop(&req).map_err(|e| input(anyhow::anyhow!("{e}")))?;
-    let files = csim::files(&req, &outcome).map_err(|e| CliError::Internal(anyhow::anyhow!(e)))?;
+    }
+}
+
+/// The files the run reads, which its result must not overwrite.
+fn file_inputs(a: &ControlSimulateArgs) -> Vec<crate::output::Input<'_>> {
     let mut inputs = Vec::new();
     if let Some(m) = &a.muscle {
         inputs.push(crate::output::Input {
@@ -431,30 +461,18 @@ fn simulate(a: ControlSimulateArgs, ctx: Ctx) -> Result<(), CliError> {
             flag: "--gains",
         });
     }
-    let owner = crate::output::Owner::new("control simulate", "a closed-loop simulation");
-    let out = a.out.clone().unwrap_or_else(|| {
-        let name = match &a.muscle {
-            Some(m) => m
-                .file_stem()
-                .map_or(String::new(), |s| slug(&s.to_string_lossy())),
-            None => slug(&req.source),
-        };
-        PathBuf::from("bpm-out").join(format!("control-{name}").trim_end_matches('-'))
-    });
-    write_result(ctx, &out, &owner, &files, &inputs)?;
-    let summary = csim::steps(&req, &outcome.result);
-    for s in summary {
-        ctx.note(&format!(
-            "step at {} s to {} cm: overshoot {} %, settled {}, steady error {} cm",
-            s.at_s,
-            s.target_cm,
-            s.overshoot_pct,
-            s.settling_time_s
-                .map_or("never".into(), |v| format!("after {v} s")),
-            s.steady_error_cm
-        ));
-    }
-    Ok(())
+    inputs
+}
+
+/// `bpm-out/control-<muscle file or prototype>`.
+fn default_out(a: &ControlSimulateArgs, source: &str) -> PathBuf {
+    let name = match &a.muscle {
+        Some(m) => m
+            .file_stem()
+            .map_or(String::new(), |s| slug(&s.to_string_lossy())),
+        None => slug(source),
+    };
+    PathBuf::from("bpm-out").join(format!("control-{name}").trim_end_matches('-'))
 }
 
 fn dynamics_max_periods() -> usize {
