@@ -807,32 +807,7 @@ pub fn calibrate(
         );
     }
     let groups = groups(data, req)?;
-    if let Some(p) = params.iter().find(|p| !p.is_shared())
-        && groups.len() > 1
-    {
-        let keys: Vec<_> = groups.iter().map(|g| g.key.as_str()).collect();
-        return Err(CalibrateError::Param(format!(
-            "{file}: \"{p}\" is one prototype's geometry, but the rows belong to {} prototypes \
-             ({}); fit it on the rows of one prototype, or fit only shared constants \
-             (friction, bladder_stiffness, bladder_thickness, wall)",
-            groups.len(),
-            keys.join(", ")
-        )));
-    }
-    if let Some(p) = params.iter().find(|p| p.needs_wall())
-        && let Some(g) = groups.iter().find(|g| g.base.wall.is_none())
-    {
-        return Err(CalibrateError::Param(format!(
-            "{file}: \"{p}\" is a constant of a thick elastomer wall, but the muscle of {} has \
-             no [wall] section; calibrate a commercial muscle with --family tube, or give a \
-             --muscle whose TOML has a [wall] section",
-            if g.key.is_empty() {
-                "--muscle"
-            } else {
-                g.key.as_str()
-            }
-        )));
-    }
+    check_params_fit_groups(&file, params, &groups)?;
     // Start values: the first prototype's (shared constants are equal on every preset).
     let x0: Vec<f64> = params.iter().map(|p| p.value_on(&groups[0].base)).collect();
     let (lower, upper, scale) = bounds(params, &groups);
@@ -860,51 +835,16 @@ pub fn calibrate(
             sol.iterations
         ));
     }
-    let x = &sol.x;
     let stats = statistics(&sol, params, &mut warnings);
-    let mut values = Vec::new();
-    for (i, &p) in params.iter().enumerate() {
-        if let Some(se) = stats.std_error[i]
-            && se > x[i].abs()
-        {
-            warnings.push(format!(
-                "{p} is not identifiable: its standard error {} is larger than its value {}",
-                p.display(se),
-                p.display(x[i])
-            ));
-        }
-        let at_bound = (x[i] - lower[i]).abs() <= 1e-9 * scale[i]
-            || (x[i] - upper[i]).abs() <= 1e-9 * scale[i];
-        if at_bound {
-            warnings.push(format!(
-                "{p} stopped at its bound {} (allowed {} … {}); its standard error assumes it \
-                 were free",
-                p.display(x[i]),
-                p.display(lower[i]),
-                p.display(upper[i])
-            ));
-        }
-        values.push(FittedParam {
-            param: p,
-            start: x0[i],
-            value: x[i],
-            std_error: stats.std_error[i],
-            lower: lower[i],
-            upper: upper[i],
-        });
-    }
-    let mut prototypes = Vec::new();
-    let mut key_of = vec![String::new(); m];
-    for g in &groups {
-        let fitted = apply(&g.base, params, x).map_err(|e| CalibrateError::Numerical {
-            file: file.clone(),
-            message: e.to_string(),
-        })?;
-        prototypes.push((g.key.clone(), fitted));
-        for &i in &g.idx {
-            key_of[i].clone_from(&g.key);
-        }
-    }
+    let values = fitted_values(
+        params,
+        &x0,
+        &sol.x,
+        (&lower, &upper, &scale),
+        &stats,
+        &mut warnings,
+    );
+    let (prototypes, key_of) = fitted_prototypes(&file, &groups, params, &sol.x, m)?;
     let residuals: Vec<Residual> = data
         .points
         .iter()
@@ -937,6 +877,111 @@ pub fn calibrate(
         started_from: nested.started_from,
         runs: nested.runs,
     })
+}
+
+/// Refuse a fit the rows cannot carry: one prototype's geometry over several prototypes, or a
+/// wall constant on a muscle without a wall.
+fn check_params_fit_groups(
+    file: &str,
+    params: &[Param],
+    groups: &[Group],
+) -> Result<(), CalibrateError> {
+    if let Some(p) = params.iter().find(|p| !p.is_shared())
+        && groups.len() > 1
+    {
+        let keys: Vec<_> = groups.iter().map(|g| g.key.as_str()).collect();
+        return Err(CalibrateError::Param(format!(
+            "{file}: \"{p}\" is one prototype's geometry, but the rows belong to {} prototypes \
+             ({}); fit it on the rows of one prototype, or fit only shared constants \
+             (friction, bladder_stiffness, bladder_thickness, wall)",
+            groups.len(),
+            keys.join(", ")
+        )));
+    }
+    if let Some(p) = params.iter().find(|p| p.needs_wall())
+        && let Some(g) = groups.iter().find(|g| g.base.wall.is_none())
+    {
+        return Err(CalibrateError::Param(format!(
+            "{file}: \"{p}\" is a constant of a thick elastomer wall, but the muscle of {} has \
+             no [wall] section; calibrate a commercial muscle with --family tube, or give a \
+             --muscle whose TOML has a [wall] section",
+            if g.key.is_empty() {
+                "--muscle"
+            } else {
+                g.key.as_str()
+            }
+        )));
+    }
+    Ok(())
+}
+
+/// Each fitted parameter with its start, standard error and bounds, warning of the ones that
+/// are not identifiable or stopped at a bound.
+fn fitted_values(
+    params: &[Param],
+    x0: &[f64],
+    x: &[f64],
+    (lower, upper, scale): (&[f64], &[f64], &[f64]),
+    stats: &Statistics,
+    warnings: &mut Vec<String>,
+) -> Vec<FittedParam> {
+    let mut values = Vec::new();
+    for (i, &p) in params.iter().enumerate() {
+        if let Some(se) = stats.std_error[i]
+            && se > x[i].abs()
+        {
+            warnings.push(format!(
+                "{p} is not identifiable: its standard error {} is larger than its value {}",
+                p.display(se),
+                p.display(x[i])
+            ));
+        }
+        let at_bound = (x[i] - lower[i]).abs() <= 1e-9 * scale[i]
+            || (x[i] - upper[i]).abs() <= 1e-9 * scale[i];
+        if at_bound {
+            warnings.push(format!(
+                "{p} stopped at its bound {} (allowed {} … {}); its standard error assumes it \
+                 were free",
+                p.display(x[i]),
+                p.display(lower[i]),
+                p.display(upper[i])
+            ));
+        }
+        values.push(FittedParam {
+            param: p,
+            start: x0[i],
+            value: x[i],
+            std_error: stats.std_error[i],
+            lower: lower[i],
+            upper: upper[i],
+        });
+    }
+    values
+}
+
+/// Every group's muscle with the fitted values, and the prototype key of each of the `m` rows.
+type FittedPrototypes = (Vec<(String, Muscle)>, Vec<String>);
+
+fn fitted_prototypes(
+    file: &str,
+    groups: &[Group],
+    params: &[Param],
+    x: &[f64],
+    m: usize,
+) -> Result<FittedPrototypes, CalibrateError> {
+    let mut prototypes = Vec::new();
+    let mut key_of = vec![String::new(); m];
+    for g in groups {
+        let fitted = apply(&g.base, params, x).map_err(|e| CalibrateError::Numerical {
+            file: file.to_string(),
+            message: e.to_string(),
+        })?;
+        prototypes.push((g.key.clone(), fitted));
+        for &i in &g.idx {
+            key_of[i].clone_from(&g.key);
+        }
+    }
+    Ok((prototypes, key_of))
 }
 
 impl Calibration {
