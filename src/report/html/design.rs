@@ -522,62 +522,11 @@ impl HtmlReport for DesignPage<'_> {
                 "note": "Rings: the candidates each chart was drawn for. A selected row is marked in magenta where it reads on each panel; hover a chart to see the nearest row.",
                 "skipped": self.skipped,
             }),
-            json!({
-                "type": "scatter",
-                "id": "pareto",
-                "title": "Pareto front",
-                "note": "The feasible candidates no other beats on pressure, rest length and air per stroke at once (blue), and the ranked ones (grey). Choose the axes; click a point to select it.",
-                "table": "candidates",
-                "sets": ["pareto", "ranked"],
-                "axes": ["pressure_kpa", "rest_length_cm", "air_per_stroke_l", "force_n", "d_o_cm", "max_diameter_cm", "stroke_cm", "score"],
-                "x": "pressure_kpa",
-                "y": "air_per_stroke_l",
-            }),
-            json!({
-                "type": "bars",
-                "id": "misses",
-                "title": "What fell short",
-                "note": format!(
-                    "Of {} evaluated candidates, {} feasible; the infeasible ones by the requirement or limit they miss (one candidate can miss several).",
-                    st.evaluated, st.feasible
-                ),
-                "bars": MISS_KINDS.iter().zip(st.miss_counts).map(|(k, n)| json!([k, n])).collect::<Vec<_>>(),
-            }),
+            pareto_section(),
+            misses_section(st),
         ];
         if let (Some(_), None) = (&spec.speed, self.partial) {
-            let sp = self.speed;
-            let mut rows = vec![
-                (
-                    "feasible before the speed check".to_string(),
-                    sp.feasible_static.to_string(),
-                ),
-                ("simulated".into(), sp.simulated.to_string()),
-                (
-                    "passed".into(),
-                    (sp.simulated - sp.misses.len()).to_string(),
-                ),
-                ("missed".into(), sp.misses.len().to_string()),
-                (
-                    "stopped at the simulation limit".into(),
-                    sp.stopped_at_limit.to_string(),
-                ),
-            ];
-            if let Some(c) = sp.ranked.first() {
-                if let Some(v) = c.sim_velocity_m_s {
-                    rows.push((
-                        "rank 1 peak velocity".into(),
-                        format!("{:.2} cm/s", v * 100.0),
-                    ));
-                }
-                if let Some(t) = c.sim_stroke_time_s {
-                    rows.push(("rank 1 stroke time".into(), format!("{t:.3} s")));
-                }
-            }
-            sections.push(facts_section(
-                "speed",
-                "Speed on the valve",
-                vec![("", rows)],
-            ));
+            sections.push(speed_facts(self.speed));
         }
         sections.push(spec_facts(spec));
         sections.push(json!({
@@ -593,27 +542,7 @@ impl HtmlReport for DesignPage<'_> {
             "text": spec.text,
             "open": false,
         }));
-        let mut run = vec![
-            (
-                "grid candidates".to_string(),
-                spec.grid.candidates().to_string(),
-            ),
-            ("candidates evaluated".into(), st.evaluated.to_string()),
-            ("impossible geometry".into(), st.invalid.to_string()),
-            ("feasible".into(), st.feasible.to_string()),
-            (
-                "bpm-design version".into(),
-                env!("CARGO_PKG_VERSION").into(),
-            ),
-        ];
-        if let Some(sh) = self.partial {
-            run.push(("shard".into(), format!("{}/{}", sh.index, sh.count)));
-        }
-        sections.push(json!({
-            "type": "run",
-            "title": "Run",
-            "rows": run.into_iter().map(|(k, v)| json!([k, v])).collect::<Vec<_>>(),
-        }));
+        sections.push(run_section(spec, st, self.partial));
         let muscles = set_muscles(spec, &sets);
         let charts = self
             .charts
@@ -637,6 +566,92 @@ impl HtmlReport for DesignPage<'_> {
             run_rows: run_rows(self.info),
         }
     }
+}
+
+/// The Pareto scatter: the front and the ranked candidates, axes chosen in the page.
+fn pareto_section() -> Value {
+    json!({
+        "type": "scatter",
+        "id": "pareto",
+        "title": "Pareto front",
+        "note": "The feasible candidates no other beats on pressure, rest length and air per stroke at once (blue), and the ranked ones (grey). Choose the axes; click a point to select it.",
+        "table": "candidates",
+        "sets": ["pareto", "ranked"],
+        "axes": ["pressure_kpa", "rest_length_cm", "air_per_stroke_l", "force_n", "d_o_cm", "max_diameter_cm", "stroke_cm", "score"],
+        "x": "pressure_kpa",
+        "y": "air_per_stroke_l",
+    })
+}
+
+/// The infeasible candidates by the requirement or limit they miss.
+fn misses_section(st: &SweepState) -> Value {
+    json!({
+        "type": "bars",
+        "id": "misses",
+        "title": "What fell short",
+        "note": format!(
+            "Of {} evaluated candidates, {} feasible; the infeasible ones by the requirement or limit they miss (one candidate can miss several).",
+            st.evaluated, st.feasible
+        ),
+        "bars": MISS_KINDS.iter().zip(st.miss_counts).map(|(k, n)| json!([k, n])).collect::<Vec<_>>(),
+    })
+}
+
+/// The speed check's counts and rank 1's simulated velocity and stroke time.
+fn speed_facts(sp: &SpeedOutcome) -> Value {
+    let mut rows = vec![
+        (
+            "feasible before the speed check".to_string(),
+            sp.feasible_static.to_string(),
+        ),
+        ("simulated".into(), sp.simulated.to_string()),
+        (
+            "passed".into(),
+            (sp.simulated - sp.misses.len()).to_string(),
+        ),
+        ("missed".into(), sp.misses.len().to_string()),
+        (
+            "stopped at the simulation limit".into(),
+            sp.stopped_at_limit.to_string(),
+        ),
+    ];
+    if let Some(c) = sp.ranked.first() {
+        if let Some(v) = c.sim_velocity_m_s {
+            rows.push((
+                "rank 1 peak velocity".into(),
+                format!("{:.2} cm/s", v * 100.0),
+            ));
+        }
+        if let Some(t) = c.sim_stroke_time_s {
+            rows.push(("rank 1 stroke time".into(), format!("{t:.3} s")));
+        }
+    }
+    facts_section("speed", "Speed on the valve", vec![("", rows)])
+}
+
+/// The run's counts (the same on every run of the spec; timings are in the run block).
+fn run_section(spec: &DesignSpec, st: &SweepState, partial: Option<Shard>) -> Value {
+    let mut run = vec![
+        (
+            "grid candidates".to_string(),
+            spec.grid.candidates().to_string(),
+        ),
+        ("candidates evaluated".into(), st.evaluated.to_string()),
+        ("impossible geometry".into(), st.invalid.to_string()),
+        ("feasible".into(), st.feasible.to_string()),
+        (
+            "bpm-design version".into(),
+            env!("CARGO_PKG_VERSION").into(),
+        ),
+    ];
+    if let Some(sh) = partial {
+        run.push(("shard".into(), format!("{}/{}", sh.index, sh.count)));
+    }
+    json!({
+        "type": "run",
+        "title": "Run",
+        "rows": run.into_iter().map(|(k, v)| json!([k, v])).collect::<Vec<_>>(),
+    })
 }
 
 /// The run figures that differ between runs: elapsed time and threads.
