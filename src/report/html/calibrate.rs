@@ -86,63 +86,6 @@ pub struct CalibratePage<'a> {
 impl HtmlReport for CalibratePage<'_> {
     fn page(&self) -> Page<'_> {
         let c = self.cal;
-        let rows: Vec<Vec<Value>> = c
-            .residuals
-            .iter()
-            .map(|r| {
-                vec![
-                    json!(r.row),
-                    json!(r.prototype),
-                    num(r.length_m * 100.0),
-                    num(r.pressure_pa / 1e3),
-                    num(r.measured_n),
-                    num(r.start_n),
-                    num(r.predicted_n),
-                    num(r.predicted_n - r.measured_n),
-                ]
-            })
-            .collect();
-        let points: Vec<Value> = c
-            .residuals
-            .iter()
-            .map(|r| {
-                let p = r.pressure_pa / 1e3;
-                json!([[p, r.measured_n], [p, r.predicted_n - r.measured_n]])
-            })
-            .collect();
-        let params: Vec<(String, String)> = c
-            .values
-            .iter()
-            .map(|v| {
-                (
-                    v.param.name().to_string(),
-                    format!(
-                        "{:.6e} (start {:.6e}, std. error {}, bounds {:.3e}…{:.3e}; SI)",
-                        v.value,
-                        v.start,
-                        v.std_error.map_or("—".into(), |e| format!("{e:.3e}")),
-                        v.lower,
-                        v.upper
-                    ),
-                )
-            })
-            .collect();
-        let fit = vec![
-            ("data".to_string(), c.source.clone()),
-            ("residual RMS".into(), format!("{:.3} N", c.rms_n)),
-            ("RMS of the start".into(), format!("{:.3} N", c.start_rms_n)),
-            (
-                "normalised RMS".into(),
-                c.nrms_pct.map_or("—".into(), |x| format!("{x:.2} %")),
-            ),
-            (
-                "condition number".into(),
-                c.condition_number
-                    .map_or("singular".into(), |x| format!("{x:.3e}")),
-            ),
-            ("iterations".into(), c.iterations.to_string()),
-            ("runs".into(), c.runs.to_string()),
-        ];
         let mut sections = vec![
             json!({
                 "type": "verdict",
@@ -154,7 +97,14 @@ impl HtmlReport for CalibratePage<'_> {
                 "figures": [],
                 "notes": c.warnings,
             }),
-            facts_section("fit", "Fit", vec![("Figures", fit), ("Parameters", params)]),
+            facts_section(
+                "fit",
+                "Fit",
+                vec![
+                    ("Figures", fit_figures(c)),
+                    ("Parameters", parameter_rows(c)),
+                ],
+            ),
         ];
         if self.chart.is_some() {
             sections.push(json!({
@@ -164,30 +114,7 @@ impl HtmlReport for CalibratePage<'_> {
                 "skipped": [],
             }));
         }
-        sections.push(
-            Table {
-                id: "residuals",
-                title: "Rows",
-                note: "Every data row with its measured and predicted force. Click a row to mark it on the chart.",
-                columns: &COLUMNS,
-                sets: vec![RowSet {
-                    name: "rows",
-                    label: "rows".into(),
-                    rows,
-                }],
-                filters: &[("length_cm", "range"), ("pressure_kpa", "range")],
-                csv_name: "residuals.csv",
-                describe: &[
-                    "row",
-                    "length_cm",
-                    "pressure_kpa",
-                    "measured_n",
-                    "predicted_n",
-                    "residual_n",
-                ],
-            }
-            .json(),
-        );
+        sections.push(residual_table(c));
         sections.push(json!({
             "type": "code",
             "title": "The text report",
@@ -199,6 +126,15 @@ impl HtmlReport for CalibratePage<'_> {
             "title": "Run",
             "rows": [["bpm-design version", env!("CARGO_PKG_VERSION")]],
         }));
+        // Each row's two chart points: (pressure, measured) and (pressure, residual).
+        let points: Vec<Value> = c
+            .residuals
+            .iter()
+            .map(|r| {
+                let p = r.pressure_pa / 1e3;
+                json!([[p, r.measured_n], [p, r.predicted_n - r.measured_n]])
+            })
+            .collect();
         Page {
             kind: "calibrate",
             title: format!("Calibration: {}", c.source),
@@ -217,4 +153,86 @@ impl HtmlReport for CalibratePage<'_> {
             run_rows: Vec::new(),
         }
     }
+}
+
+/// The fit's figures: data, residual and start RMS, normalised RMS, conditioning, iterations.
+fn fit_figures(c: &Calibration) -> Vec<(String, String)> {
+    vec![
+        ("data".to_string(), c.source.clone()),
+        ("residual RMS".into(), format!("{:.3} N", c.rms_n)),
+        ("RMS of the start".into(), format!("{:.3} N", c.start_rms_n)),
+        (
+            "normalised RMS".into(),
+            c.nrms_pct.map_or("—".into(), |x| format!("{x:.2} %")),
+        ),
+        (
+            "condition number".into(),
+            c.condition_number
+                .map_or("singular".into(), |x| format!("{x:.3e}")),
+        ),
+        ("iterations".into(), c.iterations.to_string()),
+        ("runs".into(), c.runs.to_string()),
+    ]
+}
+
+/// Each fitted parameter with its start, standard error and bounds (SI).
+fn parameter_rows(c: &Calibration) -> Vec<(String, String)> {
+    c.values
+        .iter()
+        .map(|v| {
+            (
+                v.param.name().to_string(),
+                format!(
+                    "{:.6e} (start {:.6e}, std. error {}, bounds {:.3e}…{:.3e}; SI)",
+                    v.value,
+                    v.start,
+                    v.std_error.map_or("—".into(), |e| format!("{e:.3e}")),
+                    v.lower,
+                    v.upper
+                ),
+            )
+        })
+        .collect()
+}
+
+/// The table of every data row with its measured, starting and fitted force.
+fn residual_table(c: &Calibration) -> Value {
+    let rows: Vec<Vec<Value>> = c
+        .residuals
+        .iter()
+        .map(|r| {
+            vec![
+                json!(r.row),
+                json!(r.prototype),
+                num(r.length_m * 100.0),
+                num(r.pressure_pa / 1e3),
+                num(r.measured_n),
+                num(r.start_n),
+                num(r.predicted_n),
+                num(r.predicted_n - r.measured_n),
+            ]
+        })
+        .collect();
+    Table {
+        id: "residuals",
+        title: "Rows",
+        note: "Every data row with its measured and predicted force. Click a row to mark it on the chart.",
+        columns: &COLUMNS,
+        sets: vec![RowSet {
+            name: "rows",
+            label: "rows".into(),
+            rows,
+        }],
+        filters: &[("length_cm", "range"), ("pressure_kpa", "range")],
+        csv_name: "residuals.csv",
+        describe: &[
+            "row",
+            "length_cm",
+            "pressure_kpa",
+            "measured_n",
+            "predicted_n",
+            "residual_n",
+        ],
+    }
+    .json()
 }
