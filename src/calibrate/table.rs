@@ -73,67 +73,83 @@ pub(super) fn parse_rows(
     require_force: bool,
 ) -> Result<(data::Table, Vec<InputRow>, bool), CalibrateError> {
     let table = data::parse_table(source, text, &COLUMNS)?;
-    // parse_table returns at least one row, and every row carries the whole header.
-    let header: Vec<String> = table.rows[0].cells.iter().map(|(h, _)| h.clone()).collect();
-    let has = |name: &str| header.iter().any(|h| h == name);
-    let missing = |column: &str, required: &str| {
-        CalibrateError::Data(DataError::MissingColumn {
-            file: source.to_string(),
-            column: column.to_string(),
-            required: required.to_string(),
-            found: header.join(","),
-        })
-    };
-    let required = if require_force {
-        "length_cm (or length_m), pressure_kpa, force_n (or max_force_n)"
-    } else {
-        "length_cm (or length_m), pressure_kpa"
-    };
-    if !has("length_cm") && !has("length_m") {
-        return Err(missing("length_cm", required));
-    }
-    if !has("pressure_kpa") {
-        return Err(missing("pressure_kpa", required));
-    }
-    let force_col = if has("force_n") {
-        Some(3)
-    } else if has("max_force_n") {
-        Some(4)
-    } else {
-        None
-    };
-    if require_force && force_col.is_none() {
-        return Err(missing("force_n", required));
-    }
-    let thesis = ["n", "d_o_cm", "end_cm"].iter().any(|c| has(c));
-    let commercial = has("nominal_length_m") || has("inner_diameter_mm");
-    let file = source.to_string();
-    let mut rows = Vec::with_capacity(table.rows.len());
-    for r in &table.rows {
-        let v = |i: usize| r.values[i];
-        let need = |i: usize| {
-            v(i).ok_or_else(|| CalibrateError::Row {
-                file: file.clone(),
-                row: r.row,
-                message: format!(
-                    "column \"{}\" is empty (e.g. {})",
-                    COLUMNS[i].name, COLUMNS[i].example
-                ),
+    let layout = Layout::of(source, &table, require_force)?;
+    let rows = table
+        .rows
+        .iter()
+        .map(|r| layout.row(source, r))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((table, rows, layout.force_col.is_some()))
+}
+
+/// Which of the optional columns a calibration table has.
+struct Layout {
+    /// Index in [`COLUMNS`] of the force column (`force_n`, else `max_force_n`).
+    force_col: Option<usize>,
+    /// Whether every row must have a force.
+    require_force: bool,
+    /// Thesis prototype columns (n, d_o_cm, end_cm) are present.
+    thesis: bool,
+    /// Commercial muscle columns (nominal_length_m, inner_diameter_mm) are present.
+    commercial: bool,
+}
+
+impl Layout {
+    /// Check the header: a length, a pressure and (when `require_force`) a force column.
+    fn of(
+        source: &str,
+        table: &data::Table,
+        require_force: bool,
+    ) -> Result<Layout, CalibrateError> {
+        // parse_table returns at least one row, and every row carries the whole header.
+        let header: Vec<String> = table.rows[0].cells.iter().map(|(h, _)| h.clone()).collect();
+        let has = |name: &str| header.iter().any(|h| h == name);
+        let missing = |column: &str, required: &str| {
+            CalibrateError::Data(DataError::MissingColumn {
+                file: source.to_string(),
+                column: column.to_string(),
+                required: required.to_string(),
+                found: header.join(","),
             })
         };
-        let range = |i: usize, value: f64, expected: &str| CalibrateError::OutOfRange {
-            file: file.clone(),
-            row: r.row,
-            column: COLUMNS[i].name.to_string(),
-            value,
-            expected: expected.to_string(),
+        let required = if require_force {
+            "length_cm (or length_m), pressure_kpa, force_n (or max_force_n)"
+        } else {
+            "length_cm (or length_m), pressure_kpa"
         };
-        let (length_m, li, lraw) = match (v(1), v(0)) {
+        if !has("length_cm") && !has("length_m") {
+            return Err(missing("length_cm", required));
+        }
+        if !has("pressure_kpa") {
+            return Err(missing("pressure_kpa", required));
+        }
+        let force_col = if has("force_n") {
+            Some(3)
+        } else if has("max_force_n") {
+            Some(4)
+        } else {
+            None
+        };
+        if require_force && force_col.is_none() {
+            return Err(missing("force_n", required));
+        }
+        Ok(Layout {
+            force_col,
+            require_force,
+            thesis: ["n", "d_o_cm", "end_cm"].iter().any(|c| has(c)),
+            commercial: has("nominal_length_m") || has("inner_diameter_mm"),
+        })
+    }
+
+    /// One row: its length, gauge pressure, force and prototype, each checked.
+    fn row(&self, source: &str, r: &data::Row) -> Result<InputRow, CalibrateError> {
+        let cells = RowCells { file: source, r };
+        let (length_m, li, lraw) = match (cells.v(1), cells.v(0)) {
             (Some(m), _) => (m, 1, m),
             (None, Some(cm)) => (cm / 100.0, 0, cm),
             (None, None) => {
                 return Err(CalibrateError::Row {
-                    file: file.clone(),
+                    file: source.to_string(),
                     row: r.row,
                     message:
                         "no length: column \"length_cm\" (or \"length_m\") is empty (e.g. 31.0)"
@@ -142,60 +158,102 @@ pub(super) fn parse_rows(
             }
         };
         if length_m <= 0.0 {
-            return Err(range(li, lraw, "a length > 0"));
+            return Err(cells.range(li, lraw, "a length > 0"));
         }
-        let p_kpa = need(2)?;
+        let p_kpa = cells.need(2)?;
         if p_kpa < 0.0 {
-            return Err(range(2, p_kpa, "a gauge pressure ≥ 0 kPa"));
+            return Err(cells.range(2, p_kpa, "a gauge pressure ≥ 0 kPa"));
         }
-        let force_n = match force_col {
-            Some(i) if require_force => Some(need(i)?),
-            Some(i) => v(i),
+        let force_n = match self.force_col {
+            Some(i) if self.require_force => Some(cells.need(i)?),
+            Some(i) => cells.v(i),
             None => None,
         };
-        let positive = |i: usize| -> Result<f64, CalibrateError> {
-            let x = need(i)?;
-            if x > 0.0 {
-                Ok(x)
-            } else {
-                Err(range(i, x, "a value > 0"))
-            }
-        };
-        let prototype = if thesis {
-            let bladder_m = match v(8) {
-                Some(b) if b > 0.0 => b / 100.0,
-                Some(b) => return Err(range(8, b, "a diameter > 0 cm")),
-                None => DEFAULT_BLADDER_M,
-            };
-            Some(Prototype::Thesis {
-                turns: positive(5)?,
-                d_o_m: positive(6)? / 100.0,
-                end_m: positive(7)? / 100.0,
-                bladder_m,
-            })
-        } else if commercial {
-            let end_m = match v(7) {
-                Some(e) if e > 0.0 => Some(e / 100.0),
-                Some(e) => return Err(range(7, e, "a diameter > 0 cm")),
-                None => None,
-            };
-            Some(Prototype::Commercial {
-                nominal_length_m: positive(9)?,
-                inner_diameter_m: positive(10)? / 1e3,
-                end_m,
-            })
-        } else {
-            None
-        };
-        rows.push(InputRow {
+        Ok(InputRow {
             row: r.row,
             length_m,
             pressure_pa: p_kpa * 1e3,
             force_n,
-            prototype,
-        });
+            prototype: self.prototype(&cells)?,
+        })
     }
-    Ok((table, rows, force_col.is_some()))
+
+    /// The row's prototype: a thesis braid (n, D_o, d, B) or a commercial muscle (nominal
+    /// length, bore, fixture), as the table's columns say; `None` for neither.
+    fn prototype(&self, cells: &RowCells<'_>) -> Result<Option<Prototype>, CalibrateError> {
+        if self.thesis {
+            let bladder_m = match cells.v(8) {
+                Some(b) if b > 0.0 => b / 100.0,
+                Some(b) => return Err(cells.range(8, b, "a diameter > 0 cm")),
+                None => DEFAULT_BLADDER_M,
+            };
+            Ok(Some(Prototype::Thesis {
+                turns: cells.positive(5)?,
+                d_o_m: cells.positive(6)? / 100.0,
+                end_m: cells.positive(7)? / 100.0,
+                bladder_m,
+            }))
+        } else if self.commercial {
+            let end_m = match cells.v(7) {
+                Some(e) if e > 0.0 => Some(e / 100.0),
+                Some(e) => return Err(cells.range(7, e, "a diameter > 0 cm")),
+                None => None,
+            };
+            Ok(Some(Prototype::Commercial {
+                nominal_length_m: cells.positive(9)?,
+                inner_diameter_m: cells.positive(10)? / 1e3,
+                end_m,
+            }))
+        } else {
+            Ok(None)
+        }
+    }
+}
+
+/// One parsed row and its file, for the cell checks' error messages.
+struct RowCells<'a> {
+    file: &'a str,
+    r: &'a data::Row,
+}
+
+impl RowCells<'_> {
+    /// Column `i` of [`COLUMNS`], if given.
+    fn v(&self, i: usize) -> Option<f64> {
+        self.r.values[i]
+    }
+
+    /// Column `i`, which must be given.
+    fn need(&self, i: usize) -> Result<f64, CalibrateError> {
+        self.v(i).ok_or_else(|| CalibrateError::Row {
+            file: self.file.to_string(),
+            row: self.r.row,
+            message: format!(
+                "column \"{}\" is empty (e.g. {})",
+                COLUMNS[i].name, COLUMNS[i].example
+            ),
+        })
+    }
+
+    /// Column `i`, which must be given and positive.
+    fn positive(&self, i: usize) -> Result<f64, CalibrateError> {
+        let x = self.need(i)?;
+        if x > 0.0 {
+            Ok(x)
+        } else {
+            Err(self.range(i, x, "a value > 0"))
+        }
+    }
+
+    /// Column `i` holds `value`, outside `expected`.
+    fn range(&self, i: usize, value: f64, expected: &str) -> CalibrateError {
+        CalibrateError::OutOfRange {
+            file: self.file.to_string(),
+            row: self.r.row,
+            column: COLUMNS[i].name.to_string(),
+            value,
+            expected: expected.to_string(),
+        }
+    }
 }
 
 impl CalibrationData {
