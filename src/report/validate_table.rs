@@ -168,80 +168,88 @@ fn floor(f: &crate::validate::floor::Floor, out: &mut String) {
     );
     match &f.isometric {
         None => out.push_str("isometric: no two rows share a state\n"),
-        Some(iso) => {
-            let _ = writeln!(
-                out,
-                "isometric: {} groups of replicate rows; at the least-squares split (every other row fitted exactly):",
-                iso.groups
-            );
-            let _ = writeln!(
-                out,
-                "{:<22} {:>5} {:>11} {:>9} {:>9}",
-                "prototype", "rows", "replicates", "RMS N", "% of max"
-            );
-            for p in &iso.per_prototype {
-                let _ = writeln!(
-                    out,
-                    "{:<22} {:>5} {:>11} {:>9.1} {:>9.1}",
-                    p.prototype, p.rows, p.replicate_rows, p.rms_n, p.rms_pct_of_max
-                );
-            }
-            let _ = writeln!(
-                out,
-                "isometric MAPE at least {:.1} % over {} rows; every prototype's RMS within {:.1} % of its largest force at best",
-                iso.mape_floor_pct, iso.rows, iso.minimax_rms_pct_of_max
-            );
-        }
+        Some(iso) => isometric_floor(iso, out),
     }
     match &f.concentric {
         None => out.push_str("concentric: no two rows share a load case\n"),
-        Some(con) => {
-            let _ = writeln!(
-                out,
-                "concentric: {} load cases with more than one prototype; at the least-squares split:",
-                con.groups
-            );
-            let _ = writeln!(
-                out,
-                "{:<22} {:>5} {:>11} {:>9} {:>9}",
-                "prototype", "rows", "replicates", "bias cm", "MAE cm"
-            );
-            for p in &con.per_prototype {
-                let _ = writeln!(
-                    out,
-                    "{:<22} {:>5} {:>11} {:>+9.2} {:>9.2}",
-                    p.prototype, p.rows, p.replicate_rows, p.bias_cm, p.mae_cm
-                );
-            }
-            let _ = writeln!(
-                out,
-                "contraction MAE at least {:.2} cm over {} rows; every prototype's mean bias within ±{:.2} cm at best",
-                con.mae_floor_cm, con.rows, con.minimax_abs_bias_cm
-            );
-        }
+        Some(con) => concentric_floor(con, out),
     }
     if !f.recorded_state.is_empty() {
+        recorded_state(&f.recorded_state, out);
+    }
+}
+
+fn isometric_floor(iso: &crate::validate::floor::IsometricFloor, out: &mut String) {
+    let _ = writeln!(
+        out,
+        "isometric: {} groups of replicate rows; at the least-squares split (every other row fitted exactly):",
+        iso.groups
+    );
+    let _ = writeln!(
+        out,
+        "{:<22} {:>5} {:>11} {:>9} {:>9}",
+        "prototype", "rows", "replicates", "RMS N", "% of max"
+    );
+    for p in &iso.per_prototype {
         let _ = writeln!(
             out,
-            "recorded state: Chou–Hannaford (no parameter) at the row's L, end-point error over the thesis's CH ramp RMS"
+            "{:<22} {:>5} {:>11} {:>9.1} {:>9.1}",
+            p.prototype, p.rows, p.replicate_rows, p.rms_n, p.rms_pct_of_max
         );
+    }
+    let _ = writeln!(
+        out,
+        "isometric MAPE at least {:.1} % over {} rows; every prototype's RMS within {:.1} % of its largest force at best",
+        iso.mape_floor_pct, iso.rows, iso.minimax_rms_pct_of_max
+    );
+}
+
+fn concentric_floor(con: &crate::validate::floor::ConcentricFloor, out: &mut String) {
+    let _ = writeln!(
+        out,
+        "concentric: {} load cases with more than one prototype; at the least-squares split:",
+        con.groups
+    );
+    let _ = writeln!(
+        out,
+        "{:<22} {:>5} {:>11} {:>9} {:>9}",
+        "prototype", "rows", "replicates", "bias cm", "MAE cm"
+    );
+    for p in &con.per_prototype {
         let _ = writeln!(
             out,
-            "{:>4}  {:<22} {:>7} {:>10} {:>10} {:>7}",
-            "row", "prototype", "L cm", "CH err N", "thesis N", "ratio"
+            "{:<22} {:>5} {:>11} {:>+9.2} {:>9.2}",
+            p.prototype, p.rows, p.replicate_rows, p.bias_cm, p.mae_cm
         );
-        for s in &f.recorded_state {
-            let _ = writeln!(
-                out,
-                "{:>4}  {:<22} {:>7.1} {:>10.1} {:>10.1} {:>7.2}",
-                s.row,
-                s.prototype,
-                s.length_cm,
-                s.chou_hannaford_error_n,
-                s.thesis_chou_hannaford_rms_n,
-                s.ratio
-            );
-        }
+    }
+    let _ = writeln!(
+        out,
+        "contraction MAE at least {:.2} cm over {} rows; every prototype's mean bias within ±{:.2} cm at best",
+        con.mae_floor_cm, con.rows, con.minimax_abs_bias_cm
+    );
+}
+
+fn recorded_state(checks: &[crate::validate::floor::StateCheck], out: &mut String) {
+    let _ = writeln!(
+        out,
+        "recorded state: Chou–Hannaford (no parameter) at the row's L, end-point error over the thesis's CH ramp RMS"
+    );
+    let _ = writeln!(
+        out,
+        "{:>4}  {:<22} {:>7} {:>10} {:>10} {:>7}",
+        "row", "prototype", "L cm", "CH err N", "thesis N", "ratio"
+    );
+    for s in checks {
+        let _ = writeln!(
+            out,
+            "{:>4}  {:<22} {:>7.1} {:>10.1} {:>10.1} {:>7.2}",
+            s.row,
+            s.prototype,
+            s.length_cm,
+            s.chou_hannaford_error_n,
+            s.thesis_chou_hannaford_rms_n,
+            s.ratio
+        );
     }
 }
 

@@ -232,15 +232,39 @@ fn weighted_median(points: &mut [(f64, f64)]) -> (f64, f64) {
     (x, points.iter().map(|&(r, w)| w * (x - r).abs()).sum())
 }
 
-/// Prototype keys in order of first appearance.
-fn prototypes<'a>(keys: impl Iterator<Item = &'a str>) -> Vec<String> {
-    let mut out: Vec<String> = Vec::new();
-    for k in keys {
-        if !out.iter().any(|o| o == k) {
-            out.push(k.to_string());
+/// The prototypes of a table's points: their keys in order of first appearance, and each
+/// point's index into them.
+struct Members {
+    names: Vec<String>,
+    of: Vec<usize>,
+}
+
+impl Members {
+    fn of<'a>(keys: impl Iterator<Item = &'a str>) -> Members {
+        let mut names: Vec<String> = Vec::new();
+        let mut of = Vec::new();
+        for k in keys {
+            let i = match names.iter().position(|n| n == k) {
+                Some(i) => i,
+                None => {
+                    names.push(k.to_string());
+                    names.len() - 1
+                }
+            };
+            of.push(i);
         }
+        Members { names, of }
     }
-    out
+
+    /// Points of prototype `k`.
+    fn count(&self, k: usize) -> usize {
+        self.of.iter().filter(|q| **q == k).count()
+    }
+
+    /// The points of prototype `k` in group `g`.
+    fn in_group<'a>(&'a self, g: &'a [usize], k: usize) -> impl Iterator<Item = usize> + 'a {
+        g.iter().copied().filter(move |&i| self.of[i] == k)
+    }
 }
 
 fn isometric_floor(t: &Table) -> Option<IsometricFloor> {
@@ -251,91 +275,86 @@ fn isometric_floor(t: &Table) -> Option<IsometricFloor> {
     if groups.is_empty() {
         return None;
     }
-    let names = prototypes(pts.iter().map(|p| p.prototype.as_str()));
-    let proto_of: Vec<usize> = pts
-        .iter()
-        .map(|p| {
-            names
-                .iter()
-                .position(|n| *n == p.prototype)
-                .expect("listed")
-        })
-        .collect();
-    let max: Vec<f64> = (0..names.len())
+    let who = Members::of(pts.iter().map(|p| p.prototype.as_str()));
+    let max: Vec<f64> = (0..who.names.len())
         .map(|k| {
-            pts.iter()
-                .zip(&proto_of)
-                .filter(|(_, q)| **q == k)
-                .map(|(p, _)| p.force)
+            (0..pts.len())
+                .filter(|&i| who.of[i] == k)
+                .map(|i| pts[i].force)
                 .fold(0.0, f64::max)
         })
         .collect();
-    let count = |k: usize| proto_of.iter().filter(|q| **q == k).count();
+    let force: Vec<f64> = pts.iter().map(|p| p.force).collect();
+    let (per_prototype, mape_sum) = isometric_split(&force, &groups, &who, &max);
+    Some(IsometricFloor {
+        groups: groups.len(),
+        rows: pts.len(),
+        per_prototype,
+        mape_floor_pct: mape_sum / pts.len() as f64 * 100.0,
+        minimax_rms_pct_of_max: isometric_minimax(&force, &groups, &who, &max),
+    })
+}
 
-    // Least-squares split in % of each prototype's largest force.
-    let mut sq = vec![0.0; names.len()];
-    let mut replicate = vec![0usize; names.len()];
+/// The least-squares split in % of each prototype's largest force `max`, per prototype, and
+/// Σ over the groups of min_X Σ |X − F_i| / F_i (the MAPE floor's numerator).
+fn isometric_split(
+    force: &[f64],
+    groups: &[Vec<usize>],
+    who: &Members,
+    max: &[f64],
+) -> (Vec<IsometricPrototypeFloor>, f64) {
+    let mut sq = vec![0.0; who.names.len()];
+    let mut replicate = vec![0usize; who.names.len()];
     let mut mape_sum = 0.0;
-    for g in &groups {
-        let w = |i: usize| 1.0 / max[proto_of[i]].powi(2);
-        let x = g.iter().map(|&i| w(i) * pts[i].force).sum::<f64>()
-            / g.iter().map(|&i| w(i)).sum::<f64>();
+    for g in groups {
+        let w = |i: usize| 1.0 / max[who.of[i]].powi(2);
+        let x =
+            g.iter().map(|&i| w(i) * force[i]).sum::<f64>() / g.iter().map(|&i| w(i)).sum::<f64>();
         for &i in g {
-            sq[proto_of[i]] += (x - pts[i].force).powi(2);
-            replicate[proto_of[i]] += 1;
+            sq[who.of[i]] += (x - force[i]).powi(2);
+            replicate[who.of[i]] += 1;
         }
-        let mut med: Vec<(f64, f64)> = g
-            .iter()
-            .map(|&i| (pts[i].force, 1.0 / pts[i].force))
-            .collect();
+        let mut med: Vec<(f64, f64)> = g.iter().map(|&i| (force[i], 1.0 / force[i])).collect();
         mape_sum += weighted_median(&mut med).1;
     }
-    let per_prototype = names
+    let per_prototype = who
+        .names
         .iter()
         .enumerate()
         .map(|(k, name)| {
-            let rms = (sq[k] / count(k) as f64).sqrt();
+            let rms = (sq[k] / who.count(k) as f64).sqrt();
             IsometricPrototypeFloor {
                 prototype: name.clone(),
-                rows: count(k),
+                rows: who.count(k),
                 replicate_rows: replicate[k],
                 rms_n: rms,
                 rms_pct_of_max: rms / max[k] * 100.0,
             }
         })
         .collect();
+    (per_prototype, mape_sum)
+}
 
-    // Minimax: one ellipsoid per prototype in the space of the group values.
-    let pts_ref = &pts;
-    let proto_ref = &proto_of;
-    let sets: Vec<Ellipsoid> = (0..names.len())
+/// The smallest largest per-prototype RMS (% of its largest force) over one value per group:
+/// one ellipsoid per prototype in the space of the group values.
+fn isometric_minimax(force: &[f64], groups: &[Vec<usize>], who: &Members, max: &[f64]) -> f64 {
+    let sets: Vec<Ellipsoid> = (0..who.names.len())
         .map(|k| {
             let terms: Vec<(usize, f64)> = groups
                 .iter()
                 .enumerate()
-                .flat_map(|(gi, g)| {
-                    g.iter()
-                        .filter(move |&&i| proto_ref[i] == k)
-                        .map(move |&i| (gi, pts_ref[i].force))
-                })
+                .flat_map(|(gi, g)| who.in_group(g, k).map(move |i| (gi, force[i])))
                 .collect();
-            Ellipsoid::new(&terms, count(k) as f64 * (max[k] / 100.0).powi(2))
+            Ellipsoid::new(&terms, who.count(k) as f64 * (max[k] / 100.0).powi(2))
         })
         .collect();
     let start: Vec<f64> = groups
         .iter()
-        .map(|g| g.iter().map(|&i| pts[i].force).sum::<f64>() / g.len() as f64)
+        .map(|g| g.iter().map(|&i| force[i]).sum::<f64>() / g.len() as f64)
         .collect();
     let hi = per_prototype_max(&sets, &start);
-    let minimax = bisect(hi, &start, |t, x| {
+    bisect(hi, &start, |t, x| {
         project_until_feasible(x, |x| sets.iter().map(|s| s.project(x, t)).sum())
-    });
-    Some(IsometricFloor {
-        groups: groups.len(),
-        rows: pts.len(),
-        per_prototype,
-        mape_floor_pct: mape_sum / pts.len() as f64 * 100.0,
-        minimax_rms_pct_of_max: minimax,
     })
 }
 
@@ -464,8 +483,31 @@ struct ConPoint {
 }
 
 fn concentric_floor(t: &Table) -> Option<ConcentricFloor> {
-    let pts: Vec<ConPoint> = t
-        .rows
+    let pts = con_points(t);
+    let cases: Vec<Vec<f64>> = pts.iter().map(|p| p.case.to_vec()).collect();
+    let groups = replicate_groups(&cases, None);
+    if groups.is_empty() {
+        return None;
+    }
+    let who = Members::of(pts.iter().map(|p| p.prototype.as_str()));
+    // Row i at state c predicts L_0 − c L_y; its error is r_i − c L_y with r_i = L_0 − s.
+    let r: Vec<f64> = pts
+        .iter()
+        .map(|p| p.deflated_cm - p.contraction_cm)
+        .collect();
+    let ly: Vec<f64> = pts.iter().map(|p| p.fibre_cm).collect();
+    let (per_prototype, mae_sum) = concentric_split(&r, &ly, &groups, &who);
+    Some(ConcentricFloor {
+        groups: groups.len(),
+        rows: pts.len(),
+        per_prototype,
+        mae_floor_cm: mae_sum / pts.len() as f64,
+        minimax_abs_bias_cm: concentric_minimax(&r, &ly, &groups, &who),
+    })
+}
+
+fn con_points(t: &Table) -> Vec<ConPoint> {
+    t.rows
         .iter()
         .filter_map(|r| {
             let (n, d_o, end, p, m, b, l0) = (
@@ -485,66 +527,63 @@ fn concentric_floor(t: &Table) -> Option<ConcentricFloor> {
                 contraction_cm: r.values[7]?,
             })
         })
-        .collect();
-    let cases: Vec<Vec<f64>> = pts.iter().map(|p| p.case.to_vec()).collect();
-    let groups = replicate_groups(&cases, None);
-    if groups.is_empty() {
-        return None;
-    }
-    let names = prototypes(pts.iter().map(|p| p.prototype.as_str()));
-    let proto_of: Vec<usize> = pts
-        .iter()
-        .map(|p| {
-            names
-                .iter()
-                .position(|n| *n == p.prototype)
-                .expect("listed")
-        })
-        .collect();
-    let count = |k: usize| proto_of.iter().filter(|q| **q == k).count();
-    // Row i at state c predicts L_0 − c L_y; its error is r_i − c L_y with r_i = L_0 − s.
-    let r = |i: usize| pts[i].deflated_cm - pts[i].contraction_cm;
+        .collect()
+}
 
-    let mut sum = vec![0.0; names.len()];
-    let mut abs = vec![0.0; names.len()];
-    let mut replicate = vec![0usize; names.len()];
+/// The least-squares state of each group, c = Σ r_i L_y,i / Σ L_y,i²: the per-prototype bias
+/// and MAE at it, and Σ over the groups of min_c Σ |r_i − c L_y,i| (the MAE floor's numerator).
+fn concentric_split(
+    r: &[f64],
+    ly: &[f64],
+    groups: &[Vec<usize>],
+    who: &Members,
+) -> (Vec<ConcentricPrototypeFloor>, f64) {
+    let mut sum = vec![0.0; who.names.len()];
+    let mut abs = vec![0.0; who.names.len()];
+    let mut replicate = vec![0usize; who.names.len()];
     let mut mae_sum = 0.0;
-    for g in &groups {
-        let c = g.iter().map(|&i| r(i) * pts[i].fibre_cm).sum::<f64>()
-            / g.iter().map(|&i| pts[i].fibre_cm.powi(2)).sum::<f64>();
+    for g in groups {
+        let c = least_squares_state(r, ly, g);
         for &i in g {
-            let e = r(i) - c * pts[i].fibre_cm;
-            sum[proto_of[i]] += e;
-            abs[proto_of[i]] += e.abs();
-            replicate[proto_of[i]] += 1;
+            let e = r[i] - c * ly[i];
+            sum[who.of[i]] += e;
+            abs[who.of[i]] += e.abs();
+            replicate[who.of[i]] += 1;
         }
-        let mut med: Vec<(f64, f64)> = g
-            .iter()
-            .map(|&i| (r(i) / pts[i].fibre_cm, pts[i].fibre_cm))
-            .collect();
+        let mut med: Vec<(f64, f64)> = g.iter().map(|&i| (r[i] / ly[i], ly[i])).collect();
         mae_sum += weighted_median(&mut med).1;
     }
-    let per_prototype = names
+    let per_prototype = who
+        .names
         .iter()
         .enumerate()
         .map(|(k, name)| ConcentricPrototypeFloor {
             prototype: name.clone(),
-            rows: count(k),
+            rows: who.count(k),
             replicate_rows: replicate[k],
-            bias_cm: sum[k] / count(k) as f64,
-            mae_cm: abs[k] / count(k) as f64,
+            bias_cm: sum[k] / who.count(k) as f64,
+            mae_cm: abs[k] / who.count(k) as f64,
         })
-        .collect::<Vec<_>>();
+        .collect();
+    (per_prototype, mae_sum)
+}
 
-    // Minimax of |bias|: bias_k(c) = (Σ_{i of k} r_i − Σ c_g L_y,i) / rows_k, a slab per prototype.
-    let slabs: Vec<Slab> = (0..names.len())
+fn least_squares_state(r: &[f64], ly: &[f64], g: &[usize]) -> f64 {
+    g.iter().map(|&i| r[i] * ly[i]).sum::<f64>() / g.iter().map(|&i| ly[i] * ly[i]).sum::<f64>()
+}
+
+/// The smallest largest |mean bias| over one state per group: bias_k(c) = (Σ_{i of k} r_i −
+/// Σ c_g L_y,i) / rows_k, a slab per prototype.
+fn concentric_minimax(r: &[f64], ly: &[f64], groups: &[Vec<usize>], who: &Members) -> f64 {
+    let slabs: Vec<Slab> = (0..who.names.len())
         .map(|k| {
+            let rows = who.count(k) as f64;
             let mut a = vec![0.0; groups.len()];
             let mut b = 0.0;
             for (gi, g) in groups.iter().enumerate() {
-                for &i in g.iter().filter(|&&i| proto_of[i] == k) {
-                    a[gi] += pts[i].fibre_cm / count(k) as f64;
-                    b += r(i) / count(k) as f64;
+                for i in who.in_group(g, k) {
+                    a[gi] += ly[i] / rows;
+                    b += r[i] / rows;
                 }
             }
             Slab { a, b }
@@ -553,24 +592,14 @@ fn concentric_floor(t: &Table) -> Option<ConcentricFloor> {
         .collect();
     let start: Vec<f64> = groups
         .iter()
-        .map(|g| {
-            g.iter().map(|&i| r(i) * pts[i].fibre_cm).sum::<f64>()
-                / g.iter().map(|&i| pts[i].fibre_cm.powi(2)).sum::<f64>()
-        })
+        .map(|g| least_squares_state(r, ly, g))
         .collect();
     let hi = slabs
         .iter()
         .map(|s| s.bias(&start).abs())
         .fold(0.0, f64::max);
-    let minimax = bisect(hi, &start, |t, x| {
+    bisect(hi, &start, |t, x| {
         project_until_feasible(x, |x| slabs.iter().map(|s| s.project(x, t)).sum())
-    });
-    Some(ConcentricFloor {
-        groups: groups.len(),
-        rows: pts.len(),
-        per_prototype,
-        mae_floor_cm: mae_sum / pts.len() as f64,
-        minimax_abs_bias_cm: minimax,
     })
 }
 
