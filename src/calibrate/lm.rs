@@ -119,11 +119,9 @@ impl Problem<'_> {
 
 /// Minimise ‖r(x)‖² from `x0` (projected onto the bounds). Errors if r(x0) cannot be evaluated.
 pub(crate) fn solve(pb: &Problem<'_>, x0: &[f64], max_iterations: usize) -> Option<Solution> {
-    let p = x0.len();
     let mut x = x0.to_vec();
     pb.project(&mut x);
     let mut r = (pb.residuals)(&x)?;
-    let m = r.len();
     let mut c = cost(&r);
     let mut lambda: f64 = 1e-3;
     let mut iterations = 0;
@@ -135,6 +133,68 @@ pub(crate) fn solve(pb: &Problem<'_>, x0: &[f64], max_iterations: usize) -> Opti
             converged = true;
             break;
         }
+        let Some(sys) = Reduced::at(pb, &jac, &x, &r, c) else {
+            converged = true; // nothing moves the residuals, or the projected gradient vanishes
+            break;
+        };
+        match sys.damped_step(pb, &x, &r, c, &mut lambda) {
+            Step::Accepted {
+                x: xt,
+                r: rt,
+                small,
+            } => {
+                x = xt;
+                r = rt;
+                c = cost(&r);
+                (jac, blind) = pb.jacobian(&x, &r);
+                if small {
+                    converged = true;
+                    break;
+                }
+            }
+            Step::Small | Step::Failed => {
+                converged = true;
+                break;
+            }
+        }
+    }
+    Some(Solution {
+        x,
+        r,
+        jacobian: jac,
+        iterations,
+        converged,
+        blind,
+    })
+}
+
+/// One iteration's linear system: the scaled Jacobian with the frozen columns zeroed, the
+/// damping diagonal, and which parameters a bound holds.
+struct Reduced {
+    js: Vec<Vec<f64>>,
+    diag: Vec<f64>,
+    frozen: Vec<bool>,
+}
+
+/// What the damped step of one iteration did.
+enum Step {
+    /// A trial lowered the cost; `small` when the gain or the step was negligible.
+    Accepted {
+        x: Vec<f64>,
+        r: Vec<f64>,
+        small: bool,
+    },
+    /// The projected step was too small to try.
+    Small,
+    /// λ grew past its limit without a trial lowering the cost.
+    Failed,
+}
+
+impl Reduced {
+    /// The system at `x` with residuals `r` and cost `c`; `None` when the iteration has
+    /// converged: no column moves the residuals, or the projected gradient test passes.
+    fn at(pb: &Problem<'_>, jac: &[Vec<f64>], x: &[f64], r: &[f64], c: f64) -> Option<Reduced> {
+        let p = x.len();
         // Scaled Jacobian: columns in units of each parameter's scale.
         let js: Vec<Vec<f64>> = jac
             .iter()
@@ -145,12 +205,11 @@ pub(crate) fn solve(pb: &Problem<'_>, x0: &[f64], max_iterations: usize) -> Opti
             .collect();
         let nmax = norms.iter().cloned().fold(0.0, f64::max);
         if nmax == 0.0 {
-            converged = true; // nothing moves the residuals
-            break;
+            return None;
         }
         // Gradient (scaled) Jᵀr, and the parameters a bound holds (see the module documentation).
         let grad: Vec<f64> = (0..p)
-            .map(|i| js.iter().zip(&r).map(|(row, ri)| row[i] * ri).sum::<f64>())
+            .map(|i| js.iter().zip(r).map(|(row, ri)| row[i] * ri).sum::<f64>())
             .collect();
         let frozen: Vec<bool> = (0..p)
             .map(|i| {
@@ -166,11 +225,10 @@ pub(crate) fn solve(pb: &Problem<'_>, x0: &[f64], max_iterations: usize) -> Opti
             .map(|(g, _)| g.abs())
             .fold(0.0, f64::max);
         if gmax <= 1e-12 * nmax * c.sqrt() {
-            converged = true;
-            break;
+            return None;
         }
         // The reduced problem: frozen columns are zero, so their damping row alone sets δ_i = 0.
-        let js: Vec<Vec<f64>> = js
+        let js = js
             .iter()
             .map(|row| {
                 row.iter()
@@ -179,13 +237,25 @@ pub(crate) fn solve(pb: &Problem<'_>, x0: &[f64], max_iterations: usize) -> Opti
                     .collect()
             })
             .collect();
-        let diag: Vec<f64> = norms.iter().map(|n| n.max(1e-9 * nmax)).collect();
-        let mut accepted = false;
-        let mut small_step = false;
-        while lambda < 1e12 {
+        let diag = norms.iter().map(|n| n.max(1e-9 * nmax)).collect();
+        Some(Reduced { js, diag, frozen })
+    }
+
+    /// Solve [J; √λ D] δ = [−r; 0], project x + δ onto the bounds and try it, growing λ until a
+    /// trial lowers the cost `c` (then λ shrinks).
+    fn damped_step(
+        &self,
+        pb: &Problem<'_>,
+        x: &[f64],
+        r: &[f64],
+        c: f64,
+        lambda: &mut f64,
+    ) -> Step {
+        let p = x.len();
+        while *lambda < 1e12 {
             let sl = lambda.sqrt();
-            let mut a = js.clone();
-            for (i, d) in diag.iter().enumerate() {
+            let mut a = self.js.clone();
+            for (i, d) in self.diag.iter().enumerate() {
                 let mut row = vec![0.0; p];
                 row[i] = sl * d;
                 a.push(row);
@@ -193,10 +263,10 @@ pub(crate) fn solve(pb: &Problem<'_>, x0: &[f64], max_iterations: usize) -> Opti
             let mut b: Vec<f64> = r.iter().map(|v| -v).collect();
             b.extend(std::iter::repeat_n(0.0, p));
             let Some(mut delta) = linalg::lstsq(&a, p, &b) else {
-                lambda *= 10.0;
+                *lambda *= 10.0;
                 continue;
             };
-            for (d, f) in delta.iter_mut().zip(&frozen) {
+            for (d, f) in delta.iter_mut().zip(&self.frozen) {
                 if *f {
                     *d = 0.0;
                 }
@@ -210,47 +280,28 @@ pub(crate) fn solve(pb: &Problem<'_>, x0: &[f64], max_iterations: usize) -> Opti
             pb.project(&mut xt);
             let step: f64 = xt
                 .iter()
-                .zip(&x)
+                .zip(x)
                 .zip(&pb.scale)
                 .map(|((a, b), s)| ((a - b) / s).abs())
                 .fold(0.0, f64::max);
             if step < 1e-12 {
-                small_step = true;
-                break;
+                return Step::Small;
             }
             match (pb.residuals)(&xt) {
-                Some(rt) if rt.len() == m && cost(&rt) < c => {
-                    let ct = cost(&rt);
-                    let rel = (c - ct) / c;
-                    x = xt;
-                    r = rt;
-                    c = ct;
-                    lambda = (lambda / 10.0).max(1e-12);
-                    accepted = true;
-                    if rel < 1e-14 || step < 1e-10 {
-                        small_step = true;
-                    }
-                    break;
+                Some(rt) if rt.len() == r.len() && cost(&rt) < c => {
+                    let rel = (c - cost(&rt)) / c;
+                    *lambda = (*lambda / 10.0).max(1e-12);
+                    return Step::Accepted {
+                        x: xt,
+                        r: rt,
+                        small: rel < 1e-14 || step < 1e-10,
+                    };
                 }
-                _ => lambda *= 10.0,
+                _ => *lambda *= 10.0,
             }
         }
-        if accepted {
-            (jac, blind) = pb.jacobian(&x, &r);
-        }
-        if small_step || !accepted {
-            converged = true;
-            break;
-        }
+        Step::Failed
     }
-    Some(Solution {
-        x,
-        r,
-        jacobian: jac,
-        iterations,
-        converged,
-        blind,
-    })
 }
 
 #[cfg(test)]
