@@ -189,19 +189,14 @@ fn export_fit_errors_match_bpm_export() {
 
 #[test]
 fn floor_table_matches_bpm_validate_floor() {
-    let out = bpm()
-        .args([
-            "validate",
-            "--floor",
-            "--model",
-            "force-based",
-            "--format",
-            "json",
-        ])
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = common::bpm_json(&[
+        "validate",
+        "--floor",
+        "--model",
+        "force-based",
+        "--format",
+        "json",
+    ]);
     let text = readme();
     let fl = &v["floor"];
     let find = |list: &Value, key: &str| -> Value {

@@ -3,20 +3,13 @@
 
 mod common;
 
-use common::bpm;
+use common::{bpm, bpm_json, bpm_stdout};
 use predicates::prelude::*;
 
 fn cv_json(extra: &[&str]) -> serde_json::Value {
-    let out = bpm()
-        .args(["validate", "--cv", "prototype", "--format", "json"])
-        .args(extra)
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
-    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
-    v["cross_validation"].clone()
+    let mut args = vec!["validate", "--cv", "prototype", "--format", "json"];
+    args.extend_from_slice(extra);
+    bpm_json(&args)["cross_validation"].clone()
 }
 
 #[test]
@@ -70,24 +63,10 @@ fn the_fit_list_is_the_users_and_geometry_is_refused() {
 
 #[test]
 fn the_table_and_csv_carry_the_folds() {
-    let out = bpm()
-        .args(["validate", "--cv", "prototype"])
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
-    let text = String::from_utf8(out).unwrap();
+    let text = bpm_stdout(&["validate", "--cv", "prototype"]);
     assert!(text.contains("Leave one prototype out"), "{text}");
     assert!(text.contains("held out, all rows: iso MAPE"), "{text}");
-    let csv = bpm()
-        .args(["validate", "--cv", "prototype", "--format", "csv"])
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
-    let csv = String::from_utf8(csv).unwrap();
+    let csv = bpm_stdout(&["validate", "--cv", "prototype", "--format", "csv"]);
     let table = csv.split("\n\n").nth(2).unwrap();
     assert!(table.starts_with("held_out,fitted,"), "{table}");
     assert_eq!(table.lines().count(), 11);

@@ -3,26 +3,19 @@
 
 mod common;
 
-use common::{TempDir, bpm};
+use common::{TempDir, bpm_json, bpm_stdout};
 
 fn floor_json(extra: &[&str]) -> serde_json::Value {
-    let out = bpm()
-        .args([
-            "validate",
-            "--floor",
-            "--model",
-            "force-based",
-            "--format",
-            "json",
-        ])
-        .args(extra)
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
-    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
-    v["floor"].clone()
+    let mut args = vec![
+        "validate",
+        "--floor",
+        "--model",
+        "force-based",
+        "--format",
+        "json",
+    ];
+    args.extend_from_slice(extra);
+    bpm_json(&args)["floor"].clone()
 }
 
 fn f(v: &serde_json::Value) -> f64 {
@@ -95,14 +88,7 @@ fn own_rows_without_replicates_have_no_floor_and_the_csv_carries_it() {
     let fl = floor_json(&["--isometric", path.to_str().unwrap()]);
     assert!(fl["isometric"].is_null(), "{fl}");
     assert!(fl["recorded_state"].as_array().unwrap().is_empty());
-    let out = bpm()
-        .args(["validate", "--floor", "--format", "csv"])
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
-    let text = String::from_utf8(out).unwrap();
+    let text = bpm_stdout(&["validate", "--floor", "--format", "csv"]);
     assert!(
         text.contains("\nfloor_prototype,table,rows,replicate_rows,"),
         "{text}"

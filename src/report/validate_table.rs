@@ -180,23 +180,19 @@ fn floor(f: &crate::validate::floor::Floor, out: &mut String) {
 }
 
 fn isometric_floor(iso: &crate::validate::floor::IsometricFloor, out: &mut String) {
-    let _ = writeln!(
+    let rows = iso.per_prototype.iter().map(|p| {
+        let figures = format!("{:>9.1} {:>9.1}", p.rms_n, p.rms_pct_of_max);
+        (p.prototype.as_str(), p.rows, p.replicate_rows, figures)
+    });
+    floor_table(
         out,
-        "isometric: {} groups of replicate rows; at the least-squares split (every other row fitted exactly):",
-        iso.groups
+        &format!(
+            "isometric: {} groups of replicate rows; at the least-squares split (every other row fitted exactly):",
+            iso.groups
+        ),
+        ["RMS N", "% of max"],
+        rows,
     );
-    let _ = writeln!(
-        out,
-        "{:<22} {:>5} {:>11} {:>9} {:>9}",
-        "prototype", "rows", "replicates", "RMS N", "% of max"
-    );
-    for p in &iso.per_prototype {
-        let _ = writeln!(
-            out,
-            "{:<22} {:>5} {:>11} {:>9.1} {:>9.1}",
-            p.prototype, p.rows, p.replicate_rows, p.rms_n, p.rms_pct_of_max
-        );
-    }
     let _ = writeln!(
         out,
         "isometric MAPE at least {:.1} % over {} rows; every prototype's RMS within {:.1} % of its largest force at best",
@@ -205,28 +201,43 @@ fn isometric_floor(iso: &crate::validate::floor::IsometricFloor, out: &mut Strin
 }
 
 fn concentric_floor(con: &crate::validate::floor::ConcentricFloor, out: &mut String) {
-    let _ = writeln!(
+    let rows = con.per_prototype.iter().map(|p| {
+        let figures = format!("{:>+9.2} {:>9.2}", p.bias_cm, p.mae_cm);
+        (p.prototype.as_str(), p.rows, p.replicate_rows, figures)
+    });
+    floor_table(
         out,
-        "concentric: {} load cases with more than one prototype; at the least-squares split:",
-        con.groups
+        &format!(
+            "concentric: {} load cases with more than one prototype; at the least-squares split:",
+            con.groups
+        ),
+        ["bias cm", "MAE cm"],
+        rows,
     );
-    let _ = writeln!(
-        out,
-        "{:<22} {:>5} {:>11} {:>9} {:>9}",
-        "prototype", "rows", "replicates", "bias cm", "MAE cm"
-    );
-    for p in &con.per_prototype {
-        let _ = writeln!(
-            out,
-            "{:<22} {:>5} {:>11} {:>+9.2} {:>9.2}",
-            p.prototype, p.rows, p.replicate_rows, p.bias_cm, p.mae_cm
-        );
-    }
     let _ = writeln!(
         out,
         "contraction MAE at least {:.2} cm over {} rows; every prototype's mean bias within ±{:.2} cm at best",
         con.mae_floor_cm, con.rows, con.minimax_abs_bias_cm
     );
+}
+
+/// A floor table: its heading, then one line per prototype (name, rows, replicate rows and the
+/// two figures, already formatted to 9 + 1 + 9 characters) under `figures`' two headers.
+fn floor_table<'a>(
+    out: &mut String,
+    heading: &str,
+    figures: [&str; 2],
+    rows: impl Iterator<Item = (&'a str, usize, usize, String)>,
+) {
+    let _ = writeln!(out, "{heading}");
+    let _ = writeln!(
+        out,
+        "{:<22} {:>5} {:>11} {:>9} {:>9}",
+        "prototype", "rows", "replicates", figures[0], figures[1]
+    );
+    for (name, n, replicates, values) in rows {
+        let _ = writeln!(out, "{name:<22} {n:>5} {replicates:>11} {values}");
+    }
 }
 
 fn recorded_state(checks: &[crate::validate::floor::StateCheck], out: &mut String) {

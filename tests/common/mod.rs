@@ -10,6 +10,23 @@ pub fn bpm() -> Command {
     Command::cargo_bin("bpm").unwrap()
 }
 
+/// What `bpm ARGS…` prints on stdout, the command asserted to succeed.
+pub fn bpm_stdout(args: &[&str]) -> String {
+    let out = bpm()
+        .args(args)
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    String::from_utf8(out).unwrap()
+}
+
+/// The JSON `bpm ARGS…` prints on stdout, the command asserted to succeed.
+pub fn bpm_json(args: &[&str]) -> serde_json::Value {
+    serde_json::from_str(&bpm_stdout(args)).unwrap()
+}
+
 /// A fresh temporary folder, removed when dropped.
 pub struct TempDir(pub PathBuf);
 
