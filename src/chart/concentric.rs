@@ -164,36 +164,9 @@ impl ConcentricParams {
         ))
     }
 
-    /// The drawn stroke of muscle `m` at gauge pressure `p_pa`, m. Thesis: L(20°) − L(40°).
-    /// Full-stroke: the usable stroke, L(rest) − L(θ*) with θ* the largest braid angle up to the
-    /// braid's contracted limit at which the force is still the required force (the force falls
-    /// as the muscle contracts; zero when it does not even pull it at rest).
+    /// The drawn stroke of muscle `m` at gauge pressure `p_pa`, m ([`drawn_stroke`]).
     fn drawn_stroke(&self, m: &Muscle, p_pa: f64) -> Option<f64> {
-        match self.criterion {
-            Criterion::Thesis => {
-                let a = geometry::frustum_shape(m, THESIS_ANGLES.0).ok()?;
-                let b = geometry::frustum_shape(m, THESIS_ANGLES.2).ok()?;
-                Some(a.length_m - b.length_m)
-            }
-            Criterion::FullStroke { rest_angle } => self.usable_stroke(m, rest_angle, p_pa),
-        }
-    }
-
-    /// The full-stroke usable stroke of `m` from `rest` (rad) at `p_pa`, m (see
-    /// [`ConcentricParams::drawn_stroke`]).
-    fn usable_stroke(&self, m: &Muscle, rest: f64, p_pa: f64) -> Option<f64> {
-        let l_rest = geometry::frustum_shape(m, rest).ok()?.length_m;
-        let limit = geometry::frustum_angle_range(m).ok()?.1;
-        let surplus = |t: f64| force_at(m, t, p_pa, self.motion).map(|f| f - self.force_n);
-        if surplus(rest)? < 0.0 {
-            return Some(0.0);
-        }
-        let end = if surplus(limit)? >= 0.0 {
-            limit
-        } else {
-            brent(|t| surplus(t).unwrap_or(f64::NAN), rest, limit, 1e-10).ok()?
-        };
-        Some(l_rest - geometry::frustum_shape(m, end).ok()?.length_m)
+        drawn_stroke(self.criterion, self.force_n, self.motion, m, p_pa)
     }
 
     /// The left quadrant's curves: the stroke (cm) against D_o (cm), one per n.
@@ -385,6 +358,45 @@ fn max_x(series: &[Series], extra: f64) -> f64 {
         .iter()
         .flat_map(|s| s.points.iter().map(|p| p.0))
         .fold(extra, f64::max)
+}
+
+/// The stroke the concentric chart draws for muscle `m` at gauge pressure `p_pa`, m (also where
+/// a report page marks a candidate, [`marks`](super::marks)). Thesis: L(20°) − L(40°).
+/// Full-stroke: the usable stroke, L(rest) − L(θ*) with θ* the largest braid angle up to the
+/// braid's contracted limit at which the force (with `motion`'s friction) is still the required
+/// `force_n` (the force falls as the muscle contracts; zero when it does not even pull it at
+/// rest).
+pub(crate) fn drawn_stroke(
+    criterion: Criterion,
+    force_n: f64,
+    motion: Motion,
+    m: &Muscle,
+    p_pa: f64,
+) -> Option<f64> {
+    match criterion {
+        Criterion::Thesis => {
+            let a = geometry::frustum_shape(m, THESIS_ANGLES.0).ok()?;
+            let b = geometry::frustum_shape(m, THESIS_ANGLES.2).ok()?;
+            Some(a.length_m - b.length_m)
+        }
+        Criterion::FullStroke { rest_angle } => usable_stroke(m, rest_angle, p_pa, force_n, motion),
+    }
+}
+
+/// The full-stroke usable stroke of `m` from `rest` (rad) at `p_pa`, m (see [`drawn_stroke`]).
+fn usable_stroke(m: &Muscle, rest: f64, p_pa: f64, force_n: f64, motion: Motion) -> Option<f64> {
+    let l_rest = geometry::frustum_shape(m, rest).ok()?.length_m;
+    let limit = geometry::frustum_angle_range(m).ok()?.1;
+    let surplus = |t: f64| force_at(m, t, p_pa, motion).map(|f| f - force_n);
+    if surplus(rest)? < 0.0 {
+        return Some(0.0);
+    }
+    let end = if surplus(limit)? >= 0.0 {
+        limit
+    } else {
+        brent(|t| surplus(t).unwrap_or(f64::NAN), rest, limit, 1e-10).ok()?
+    };
+    Some(l_rest - geometry::frustum_shape(m, end).ok()?.length_m)
 }
 
 #[cfg(test)]

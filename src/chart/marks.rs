@@ -5,9 +5,9 @@
 //! where that row lies in each panel's display units, with the same rule the chart uses for the
 //! candidates it rings, so a marked row sits exactly on a drawn ring when it is one of them:
 //!
-//! - concentric (Fig. 6-1): left, the stroke between the chart's own angles (L(20°) − L(40°), or
-//!   L(rest) − L(40°) for full-stroke) of the candidate's muscle against D_o; right, the judged
-//!   force against D_o;
+//! - concentric (Fig. 6-1): left, the stroke the chart draws (L(20°) − L(40°), or for
+//!   full-stroke the usable stroke at the candidate's own pressure) of the candidate's muscle
+//!   against D_o; right, the judged force against D_o;
 //! - isometric (Fig. 6-5): left, the stiffness at the operating length; right, the force there;
 //! - braid angle (Figs. 6-2, 6-3): the judged force at the angle where it is judged (30° for the
 //!   thesis criterion, the end of the stroke for full-stroke, the operating angle for isometric),
@@ -59,11 +59,11 @@ pub fn candidate_points(
     let d_o = c.d_o_m * 100.0;
     let pts: Vec<Option<(f64, f64)>> = match chart.kind {
         ChartKind::Concentric => {
-            let (rest, end) = match spec.criterion {
-                Criterion::Thesis => (THESIS_ANGLES.0, THESIS_ANGLES.2),
-                Criterion::FullStroke { rest_angle } => (rest_angle, THESIS_ANGLES.2),
-            };
-            let drawn = muscle().and_then(|m| Some(length_at(m, rest)? - length_at(m, end)?));
+            let f_req = spec.mode.force_n();
+            let drawn = muscle().and_then(|m| {
+                let (crit, motion) = (spec.criterion, spec.force_motion);
+                super::concentric::drawn_stroke(crit, f_req, motion, m, c.pressure_pa)
+            });
             vec![drawn.map(|s| (s * 100.0, d_o)), Some((c.force_n, d_o))]
         }
         ChartKind::Isometric => {

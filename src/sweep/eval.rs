@@ -492,6 +492,11 @@ thread_local! {
 }
 
 /// The blocks of a concentric cell (see [`concentric`]).
+///
+/// Kept as one function although it is long: it is the sweep's hottest loop, and moving the
+/// block's judging and its finiteness check into helpers (even `#[inline(always)]`, with the
+/// slices re-cut to one length) measured 16 % slower on `benches/specs/thesis-50m.toml` (whole
+/// process, 21 runs paired against the unsplit build).
 fn concentric_blocks(
     plan: &Plan,
     cell: u64,
