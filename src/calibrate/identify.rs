@@ -196,11 +196,41 @@ pub fn parse_series(
     dt_s: Option<f64>,
 ) -> Result<Series, IdentifyError> {
     let file = source.to_string();
+    let mut wanted = vec![input.to_string(), output.to_string()];
+    if dt_s.is_none() {
+        wanted.push("t_s".to_string());
+    }
+    let mut cols = read_columns(&file, text, &wanted)?;
+    if cols[0].is_empty() {
+        return Err(DataError::Empty { file }.into());
+    }
+    let dt = match dt_s {
+        Some(dt) => dt,
+        None => uniform_step(&file, &cols[2])?,
+    };
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(IdentifyError::BadSampleTime { file, dt_s: dt });
+    }
+    let y = cols.swap_remove(1);
+    let u = cols.swap_remove(0);
+    Ok(Series {
+        source: file,
+        input: input.to_string(),
+        output: output.to_string(),
+        dt_s: dt,
+        u,
+        y,
+    })
+}
+
+/// The `wanted` columns of CSV `text`, every cell a finite number (the error names the file,
+/// row, line and column).
+fn read_columns(file: &str, text: &str, wanted: &[String]) -> Result<Vec<Vec<f64>>, IdentifyError> {
     let mut rdr = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_reader(text.as_bytes());
     let unreadable = |e: csv::Error| DataError::Unreadable {
-        file: file.clone(),
+        file: file.to_string(),
         reason: e.to_string(),
     };
     let names: Vec<String> = rdr
@@ -209,17 +239,13 @@ pub fn parse_series(
         .iter()
         .map(str::to_string)
         .collect();
-    let mut wanted = vec![input.to_string(), output.to_string()];
-    if dt_s.is_none() {
-        wanted.push("t_s".to_string());
-    }
     let mut idx = Vec::new();
-    for w in &wanted {
+    for w in wanted {
         match names.iter().position(|n| n == w) {
             Some(i) => idx.push(i),
             None => {
                 return Err(DataError::MissingColumn {
-                    file: file.clone(),
+                    file: file.to_string(),
                     column: w.clone(),
                     required: wanted.join(","),
                     found: names.join(","),
@@ -238,7 +264,7 @@ pub fn parse_series(
                 Ok(v) if v.is_finite() => cols[c].push(v),
                 _ => {
                     return Err(DataError::NotANumber {
-                        file: file.clone(),
+                        file: file.to_string(),
                         row: r + 1,
                         line,
                         column: wanted[c].clone(),
@@ -250,53 +276,38 @@ pub fn parse_series(
             }
         }
     }
-    if cols[0].is_empty() {
-        return Err(DataError::Empty { file }.into());
+    Ok(cols)
+}
+
+/// The sample time of a `t_s` column, s: its mean step, refused when the column is too short,
+/// not increasing, or any step differs from the mean by more than 1 % (+ 0.1 ms).
+fn uniform_step(file: &str, t: &[f64]) -> Result<f64, IdentifyError> {
+    let file = file.to_string();
+    if t.len() < 2 {
+        return Err(IdentifyError::TooShort {
+            file,
+            samples: t.len(),
+            order: 1,
+            params: 3,
+            needed: 5,
+        });
     }
-    let dt = match dt_s {
-        Some(dt) => dt,
-        None => {
-            let t = &cols[2];
-            if t.len() < 2 {
-                return Err(IdentifyError::TooShort {
-                    file,
-                    samples: t.len(),
-                    order: 1,
-                    params: 3,
-                    needed: 5,
-                });
-            }
-            let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
-            if !(dt.is_finite() && dt > 0.0) {
-                return Err(IdentifyError::BadSampleTime { file, dt_s: dt });
-            }
-            for (k, w) in t.windows(2).enumerate() {
-                let step = w[1] - w[0];
-                if (step - dt).abs() > 0.01 * dt + 1e-4 {
-                    return Err(IdentifyError::NonUniform {
-                        file,
-                        row: k + 2,
-                        step_s: step,
-                        dt_s: dt,
-                    });
-                }
-            }
-            dt
-        }
-    };
+    let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
     if !(dt.is_finite() && dt > 0.0) {
         return Err(IdentifyError::BadSampleTime { file, dt_s: dt });
     }
-    let y = cols.swap_remove(1);
-    let u = cols.swap_remove(0);
-    Ok(Series {
-        source: file,
-        input: input.to_string(),
-        output: output.to_string(),
-        dt_s: dt,
-        u,
-        y,
-    })
+    for (k, w) in t.windows(2).enumerate() {
+        let step = w[1] - w[0];
+        if (step - dt).abs() > 0.01 * dt + 1e-4 {
+            return Err(IdentifyError::NonUniform {
+                file,
+                row: k + 2,
+                step_s: step,
+                dt_s: dt,
+            });
+        }
+    }
+    Ok(dt)
 }
 
 /// An identified ARX model (coefficients in the units of the series' columns).
