@@ -26,9 +26,7 @@
 //!   bore and cover in proportion to D_o and its rest length in proportion to L_o, so the
 //!   unstressed braid angle θ_r and the wall's share of the cross-section carry over.
 
-use super::muscle::{
-    THETA_O, cone_generator_and_max_diameter, cone_generator_with, default_cone_generator,
-};
+use super::muscle::{cone_generator_and_max_diameter, cone_generator_with, default_cone_generator};
 use super::{ModelError, Muscle, Wall};
 use serde::{Deserialize, Serialize};
 
@@ -108,7 +106,7 @@ impl MuscleFamily {
         let t = &self.template;
         let mut braid = t.braid.clone();
         braid.turns = turns;
-        braid.fibre_length_m = std::f64::consts::PI * turns * d_o_m / THETA_O.sin();
+        braid.fibre_length_m = super::muscle::fibre_length(turns, d_o_m);
         braid.band_count = self.coverage * braid.fibre_per_turn_m() / braid.band_width_m;
         let mut bladder = t.bladder.clone();
         bladder.diameter_m = d_o_m * t.bladder.diameter_m / t.braid.original_diameter_m();

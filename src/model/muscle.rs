@@ -93,6 +93,12 @@ impl StressLaw {
     }
 }
 
+/// Uncoiled fibre length L_y = π n D_o / sin θ_o of a braid of `turns` revolutions whose
+/// original diameter is `d_o` at θ_o (4-1, 4-2), in the unit of `d_o`.
+pub fn fibre_length(turns: f64, d_o: f64) -> f64 {
+    PI * turns * d_o / THETA_O.sin()
+}
+
 /// The braided sleeve. All lengths in m.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -235,7 +241,7 @@ impl Muscle {
         positive("d_o", d_o_m)?;
         positive("end_diameter_m", end_m)?;
         positive("bladder.diameter_m", bladder_m)?;
-        let fibre_length = PI * turns * d_o_m / THETA_O.sin();
+        let fibre_length = fibre_length(turns, d_o_m);
         let nw = pet_band_cover_m(d_o_m);
         let braid = Braid {
             fibre_length_m: fibre_length,

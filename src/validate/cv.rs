@@ -17,7 +17,7 @@
 //! the default (uncalibrated) model's.
 
 use super::{
-    DEFAULT_BLADDER_M, Materials, PrototypeSummary, RowResult, Summary, per_prototype,
+    Materials, PrototypeSummary, RowResult, Summary, isometric_bladder_m, per_prototype,
     prototype_key, summarise, v, validate_with,
 };
 use crate::calibrate::{
@@ -68,7 +68,7 @@ fn points(iso: &Table) -> Vec<(String, Point)> {
         .iter()
         .filter_map(|r| {
             let (n, d_o, end, p_kpa, l_cm) = (v(r, 0), v(r, 1), v(r, 2), v(r, 3), v(r, 4));
-            let bladder_m = r.values[6].map_or(DEFAULT_BLADDER_M, |b| b / 100.0);
+            let bladder_m = isometric_bladder_m(r);
             let point = Point {
                 row: r.row,
                 length_m: l_cm / 100.0,

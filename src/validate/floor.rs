@@ -41,12 +41,11 @@
 //! within 0.86–1.58 × that RMS on 22 of the 24 shipped rows; a ratio far from the others says
 //! the row's recorded (L, F_max) is not the state the thesis computed from.
 
-use super::{Row, v};
+use super::{isometric_bladder_m, v};
 use crate::data::Table;
 use crate::model::force::ChouHannaford;
-use crate::model::muscle::THETA_O;
+use crate::model::muscle::fibre_length;
 use crate::model::{ForceModel, GaugePressure, Motion, Muscle};
-use std::f64::consts::PI;
 
 /// Two isometric rows are one state when their c = L / L_y differ by at most this fraction of
 /// c (0.05 %: 0.1 mm in 20 cm, below the 1 mm the tables record).
@@ -143,11 +142,6 @@ pub struct Floor {
 /// Index of `thesis_chou_hannaford_rms_n` in [`ISOMETRIC_COLUMNS`](super::ISOMETRIC_COLUMNS).
 const THESIS_CH_COLUMN: usize = 8;
 
-/// Uncoiled fibre length L_y = π n D_o / sin θ_o (4-1, 4-2), in the unit of `d_o`.
-fn fibre_length(n: f64, d_o: f64) -> f64 {
-    PI * n * d_o / THETA_O.sin()
-}
-
 /// The floor of the given tables (either may be absent).
 pub fn floor(isometric: Option<&Table>, concentric: Option<&Table>) -> Floor {
     Floor {
@@ -171,7 +165,7 @@ fn iso_points(t: &Table) -> Vec<IsoPoint> {
         .iter()
         .filter_map(|r| {
             let (n, d_o, end, p, l) = (v(r, 0), v(r, 1), v(r, 2), v(r, 3), v(r, 4));
-            let b = bladder_cm(r);
+            let b = isometric_bladder_m(r) * 100.0;
             Some(IsoPoint {
                 prototype: super::prototype_key(n, d_o, end, b),
                 case: [d_o, end, b, p],
@@ -182,21 +176,17 @@ fn iso_points(t: &Table) -> Vec<IsoPoint> {
         .collect()
 }
 
-fn bladder_cm(r: &Row) -> f64 {
-    r.values[6].unwrap_or(super::DEFAULT_BLADDER_M * 100.0)
-}
-
 /// Groups of indices into `cases` with equal case and, when `state` is given, states within
 /// [`STATE_TOLERANCE`] of their neighbour; groups of one are dropped. Deterministic: groups in
 /// order of their first member.
 fn replicate_groups(cases: &[Vec<f64>], state: Option<&[f64]>) -> Vec<Vec<usize>> {
     let mut order: Vec<usize> = (0..cases.len()).collect();
-    let key = |i: usize| (cases[i].clone(), state.map_or(0.0, |s| s[i]));
     order.sort_by(|&a, &b| {
-        let (ka, kb) = (key(a), key(b));
-        ka.0.partial_cmp(&kb.0)
+        let state_order = state.map_or(std::cmp::Ordering::Equal, |s| s[a].total_cmp(&s[b]));
+        cases[a]
+            .partial_cmp(&cases[b])
             .unwrap_or(std::cmp::Ordering::Equal)
-            .then(ka.1.total_cmp(&kb.1))
+            .then(state_order)
             .then(a.cmp(&b))
     });
     let mut groups: Vec<Vec<usize>> = Vec::new();
@@ -216,8 +206,8 @@ fn replicate_groups(cases: &[Vec<f64>], state: Option<&[f64]>) -> Vec<Vec<usize>
     groups
 }
 
-/// min_x Σ w_i |x − r_i| and its minimiser (the weighted median), for w_i > 0.
-fn weighted_median(points: &mut [(f64, f64)]) -> (f64, f64) {
+/// min_x Σ w_i |x − r_i| over the points (r_i, w_i), w_i > 0: the sum at the weighted median.
+fn weighted_median_spread(points: &mut [(f64, f64)]) -> f64 {
     points.sort_by(|a, b| a.0.total_cmp(&b.0));
     let half = points.iter().map(|p| p.1).sum::<f64>() / 2.0;
     let mut acc = 0.0;
@@ -229,7 +219,7 @@ fn weighted_median(points: &mut [(f64, f64)]) -> (f64, f64) {
             break;
         }
     }
-    (x, points.iter().map(|&(r, w)| w * (x - r).abs()).sum())
+    points.iter().map(|&(r, w)| w * (x - r).abs()).sum()
 }
 
 /// The prototypes of a table's points: their keys in order of first appearance, and each
@@ -315,7 +305,7 @@ fn isometric_split(
             replicate[who.of[i]] += 1;
         }
         let mut med: Vec<(f64, f64)> = g.iter().map(|&i| (force[i], 1.0 / force[i])).collect();
-        mape_sum += weighted_median(&mut med).1;
+        mape_sum += weighted_median_spread(&mut med);
     }
     let per_prototype = who
         .names
@@ -551,7 +541,7 @@ fn concentric_split(
             replicate[who.of[i]] += 1;
         }
         let mut med: Vec<(f64, f64)> = g.iter().map(|&i| (r[i] / ly[i], ly[i])).collect();
-        mae_sum += weighted_median(&mut med).1;
+        mae_sum += weighted_median_spread(&mut med);
     }
     let per_prototype = who
         .names
@@ -639,8 +629,9 @@ fn recorded_state(t: &Table) -> Vec<StateCheck> {
             let thesis = r.values.get(THESIS_CH_COLUMN).copied().flatten()?;
             let measured = r.values[5]?;
             let (n, d_o, end, p, l) = (v(r, 0), v(r, 1), v(r, 2), v(r, 3), v(r, 4));
-            let b = bladder_cm(r);
-            let m = Muscle::doumit_pet(n, d_o / 100.0, end / 100.0, b / 100.0).ok()?;
+            let b_m = isometric_bladder_m(r);
+            let b = b_m * 100.0;
+            let m = Muscle::doumit_pet(n, d_o / 100.0, end / 100.0, b_m).ok()?;
             let ch = ChouHannaford
                 .force_at_length(&m, l / 100.0, GaugePressure(p * 1e3), Motion::Frictionless)
                 .ok()?;

@@ -122,6 +122,11 @@ pub const CONCENTRIC_COLUMNS: [Column; 8] = [
 /// every prototype of Tables built with the same braids used B2.0.
 pub const DEFAULT_BLADDER_M: f64 = 0.020;
 
+/// An isometric row's bladder diameter (`bladder_cm`, else [`DEFAULT_BLADDER_M`]), m.
+pub(crate) fn isometric_bladder_m(row: &Row) -> f64 {
+    row.values[6].map_or(DEFAULT_BLADDER_M, |b| b / 100.0)
+}
+
 /// One model's prediction for one row: a value, or the reason it could not be evaluated.
 pub type Prediction = Result<f64, String>;
 
@@ -308,7 +313,7 @@ fn muscle(
 
 fn isometric_row(row: &Row, models: &[ModelId], materials: Materials) -> RowResult {
     let (n, d_o, end, p_kpa, l_cm) = (v(row, 0), v(row, 1), v(row, 2), v(row, 3), v(row, 4));
-    let bladder = row.values[6].map_or(DEFAULT_BLADDER_M, |b| b / 100.0);
+    let bladder = isometric_bladder_m(row);
     let m = muscle(materials, n, d_o, end, bladder);
     let predictions = models
         .iter()
