@@ -246,7 +246,9 @@ impl Figure {
                 jobs,
             )?;
             geoms.push(g.clone());
-            let lx = g.plot.x0 - lcell.get_base_pixel().0 - if with_y && !quad { ylab } else { 0 };
+            // A row's panels each carry their own y labels, which their legend spans too.
+            let own_ylab = if with_y && !quad { ylab } else { 0 };
+            let lx = g.plot.x0 - lcell.get_base_pixel().0 - own_ylab;
             if shared {
                 if first {
                     draw_legend(
@@ -267,7 +269,7 @@ impl Figure {
                 &p.legend_title,
                 &legend_entries(p),
                 lx.max(0),
-                g.plot.x1 - g.plot.x0 + if with_y && !quad { ylab } else { 0 },
+                g.plot.x1 - g.plot.x0 + own_ylab,
                 s.legend,
                 s.marker,
             )?;
