@@ -160,7 +160,7 @@ fn mape(cal: Option<&Calibration>, data: &CalibrationData) -> f64 {
     for p in &data.points {
         let base = p.prototype.as_ref().unwrap().muscle().unwrap();
         let m = match cal {
-            Some(c) => c.apply(&base).unwrap(),
+            Some(c) => c.with_shared_constants(&base).unwrap(),
             None => base,
         };
         let f = isometric_force(&m, p.length_m, GaugePressure(p.pressure_pa)).unwrap();

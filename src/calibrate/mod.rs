@@ -51,8 +51,9 @@
 //! [`Calibration::runs`] how many runs were made.
 //!
 //! Files: `table` (the CSV), `start` (starting muscles), `params` (what a parameter changes in the
-//! muscle, its bounds), `lm` and `linalg` (the solver on faer), `predict` (`bpm predict`),
-//! [`identify`] (`bpm identify`).
+//! muscle, its bounds), `lm` and `linalg` (the solver on faer), `nested` (the nested starts),
+//! `stats` (standard errors, correlations, the residuals per length), `report` (the TOML header,
+//! residuals CSV and text report), `predict` (`bpm predict`), [`identify`] (`bpm identify`).
 //!
 //! ## Where each row's muscle comes from
 //! - a given starting muscle ([`CalibrationRequest::start`], `--muscle`): every row;
@@ -81,11 +82,15 @@
 pub mod identify;
 pub(crate) mod linalg;
 mod lm;
+mod nested;
 mod params;
 mod predict;
+mod report;
 mod start;
+mod stats;
 mod table;
 
+use nested::{canonical, fit_nested};
 pub use params::Param;
 use params::{apply, apply_shared};
 pub use predict::{ERROR_COLUMN, PREDICTED_COLUMN, predict_csv, predict_csv_in};
@@ -93,12 +98,12 @@ pub use start::{
     COMMERCIAL_BLADDER_THICKNESS_M, DEFAULT_BLADDER_M, Family, Prototype, TUBE_COVER_M,
     TUBE_INNER_LAYER_M, commercial_start, commercial_tube_start,
 };
+use stats::{Statistics, per_length, statistics};
 pub use table::{CalibrationData, Point};
 
 use crate::data::DataError;
 use crate::model::force::{ForceBased, Prepared};
 use crate::model::{ForceModel, GaugePressure, ModelError, Motion, Muscle, geometry};
-use std::fmt::Write;
 use thiserror::Error;
 
 /// Largest |correlation| between two fitted parameters before a warning, dimensionless.
@@ -534,246 +539,6 @@ fn bounds(params: &[Param], groups: &[Group]) -> (Vec<f64>, Vec<f64>, Vec<f64>) 
     (lower, upper, scale)
 }
 
-/// Standard errors, correlations and the condition number from the Jacobian at the solution.
-struct Statistics {
-    std_error: Vec<Option<f64>>,
-    correlation: Vec<Vec<f64>>,
-    condition_number: Option<f64>,
-}
-
-/// cov = s² (JᵀJ)⁻¹ with s² = RSS / (m − p), computed on the column-normalised J (whose Gram
-/// matrix has a unit diagonal, so its condition number measures the parameters' dependence and
-/// not their units). Columns that are zero (a parameter no row depends on) are left out.
-fn statistics(sol: &lm::Solution, params: &[Param], warnings: &mut Vec<String>) -> Statistics {
-    let np = params.len();
-    let m = sol.r.len();
-    let rss: f64 = sol.r.iter().map(|r| r * r).sum();
-    let s2 = rss / (m - np) as f64;
-    let norms: Vec<f64> = (0..np)
-        .map(|i| {
-            sol.jacobian
-                .iter()
-                .map(|row| row[i] * row[i])
-                .sum::<f64>()
-                .sqrt()
-        })
-        .collect();
-    let nmax = norms.iter().cloned().fold(0.0, f64::max);
-    let active: Vec<usize> = (0..np)
-        .filter(|&i| norms[i] > 1e-12 * nmax && norms[i] > 0.0 && !sol.blind.contains(&i))
-        .collect();
-    for (i, p) in params.iter().enumerate() {
-        if !active.contains(&i) {
-            warnings.push(format!(
-                "{p} is not identifiable: no row's prediction depends on it here"
-            ));
-        }
-    }
-    let jn: Vec<Vec<f64>> = sol
-        .jacobian
-        .iter()
-        .map(|row| active.iter().map(|&i| row[i] / norms[i]).collect())
-        .collect();
-    let gram = linalg::gram(&jn, active.len());
-    let cond = linalg::condition_number(&gram);
-    let condition_number = (cond.is_finite() && !active.is_empty()).then_some(cond);
-    let mut std_error = vec![None; np];
-    let mut correlation = vec![vec![0.0; np]; np];
-    for (i, row) in correlation.iter_mut().enumerate() {
-        row[i] = 1.0;
-    }
-    match linalg::spd_inverse(&gram) {
-        Some(inv) => {
-            for (a, &i) in active.iter().enumerate() {
-                let var = s2 * inv[a][a] / (norms[i] * norms[i]);
-                std_error[i] = (var.is_finite() && var >= 0.0).then(|| var.sqrt());
-                for (b, &j) in active.iter().enumerate() {
-                    let c = inv[a][b] / (inv[a][a] * inv[b][b]).sqrt();
-                    correlation[i][j] = if c.is_finite() { c.clamp(-1.0, 1.0) } else { 0.0 };
-                }
-            }
-        }
-        None if !active.is_empty() => warnings.push(
-            "JᵀJ is singular: the parameters cannot be told apart on this data (no standard errors)"
-                .to_string(),
-        ),
-        None => {}
-    }
-    if let Some(c) = condition_number
-        && c > CONDITION_LIMIT
-    {
-        warnings.push(format!(
-            "JᵀJ is near-singular (condition number {c:.3e} > {CONDITION_LIMIT:.0e}): \
-             some combination of the parameters is not determined by this data"
-        ));
-    }
-    for i in 0..np {
-        for j in i + 1..np {
-            let c = correlation[i][j];
-            if c.abs() > CORRELATION_LIMIT {
-                warnings.push(format!(
-                    "{} and {} are correlated (r = {c:.4}): the data cannot tell them apart; \
-                     fit one of them, or add rows at other lengths and pressures",
-                    params[i], params[j]
-                ));
-            }
-        }
-    }
-    Statistics {
-        std_error,
-        correlation,
-        condition_number,
-    }
-}
-
-/// Residual RMS and NRMS per (prototype, length), in order of first appearance.
-fn per_length(residuals: &[Residual]) -> Vec<LengthFit> {
-    let mut out: Vec<LengthFit> = Vec::new();
-    let mut members: Vec<Vec<usize>> = Vec::new();
-    for (i, r) in residuals.iter().enumerate() {
-        match out
-            .iter()
-            .position(|l| l.prototype == r.prototype && l.length_m == r.length_m)
-        {
-            Some(j) => members[j].push(i),
-            None => {
-                out.push(LengthFit {
-                    prototype: r.prototype.clone(),
-                    length_m: r.length_m,
-                    rows: 0,
-                    rms_n: 0.0,
-                    nrms_pct: None,
-                });
-                members.push(vec![i]);
-            }
-        }
-    }
-    for (l, idx) in out.iter_mut().zip(&members) {
-        l.rows = idx.len();
-        l.rms_n = rms(idx
-            .iter()
-            .map(|&i| residuals[i].predicted_n - residuals[i].measured_n));
-        let meas: Vec<f64> = idx.iter().map(|&i| residuals[i].measured_n).collect();
-        l.nrms_pct = nrms(l.rms_n, &meas);
-    }
-    out
-}
-
-/// Largest number of parameters fitted at once: every [`Param`] once.
-const MAX_PARAMS: usize = Param::ALL.len();
-
-/// `params` in the canonical order of [`Param::ALL`] (the declaration order, which `Ord`
-/// follows), repeats removed.
-fn canonical(params: &[Param]) -> Vec<Param> {
-    let mut out = params.to_vec();
-    out.sort_unstable();
-    out.dedup();
-    out
-}
-
-/// The outcome of [`fit_nested`].
-struct NestedFit {
-    /// The best run of the full set.
-    sol: lm::Solution,
-    /// The nested subset the best run started from (empty: the plain start).
-    started_from: Vec<Param>,
-    /// LM runs made.
-    runs: usize,
-}
-
-/// The best fit of one subset in [`fit_nested`]: its values in the subset's order, its cost
-/// ‖r‖² (N²) and the solution.
-struct SubsetFit {
-    x: Vec<f64>,
-    cost: f64,
-    sol: lm::Solution,
-    started_from: Vec<Param>,
-}
-
-/// Fit `params` (canonical order) so that the result is never worse than the fit of any subset
-/// of them (see the module documentation): every subset, smallest first, is fitted by
-/// Levenberg–Marquardt from the plain start `x0` and from the best fit of its subsets one
-/// parameter smaller (that parameter back at its start value), and keeps the better run. LM never
-/// raises the cost of its start, so by induction each subset's cost is at most that of every
-/// subset nested in it. A subset's fit depends only on the subset, so a separate calibration of
-/// a subset gives exactly the fit found here. `None` if the plain start cannot be evaluated.
-fn fit_nested(
-    groups: &[Group],
-    params: &[Param],
-    measured: &[f64],
-    x0: &[f64],
-    (lower, upper, scale): (&[f64], &[f64], &[f64]),
-) -> Option<NestedFit> {
-    let k = params.len();
-    debug_assert!((1..=MAX_PARAMS).contains(&k));
-    let m = measured.len();
-    let members = |mask: usize| -> Vec<usize> { (0..k).filter(|i| mask >> i & 1 == 1).collect() };
-    let cost = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
-    let mut fits: Vec<Option<SubsetFit>> = (0..1usize << k).map(|_| None).collect();
-    let mut runs = 0;
-    // Masks by size, then by value: subsets before the sets that contain them.
-    let mut masks: Vec<usize> = (1..1usize << k).collect();
-    masks.sort_by_key(|&mask| (mask.count_ones(), mask));
-    for mask in masks {
-        let idx = members(mask);
-        let sub: Vec<Param> = idx.iter().map(|&i| params[i]).collect();
-        let pick = |v: &[f64]| -> Vec<f64> { idx.iter().map(|&i| v[i]).collect() };
-        let residuals_fn = |x: &[f64]| -> Option<Vec<f64>> {
-            let f = predict_all(groups, &sub, x, m).ok()?;
-            Some(f.iter().zip(measured).map(|(f, y)| f - y).collect())
-        };
-        let problem = lm::Problem {
-            lower: pick(lower),
-            upper: pick(upper),
-            scale: pick(scale),
-            residuals: &residuals_fn,
-        };
-        // The best nested fit one parameter smaller, embedded (first in mask order on ties).
-        let mut nested: Option<(f64, Vec<f64>, Vec<Param>)> = None;
-        for &drop in &idx {
-            let Some(f) = &fits[mask & !(1 << drop)] else {
-                continue;
-            };
-            if nested.as_ref().is_none_or(|(c, _, _)| f.cost < *c) {
-                let inner = members(mask & !(1 << drop));
-                let x: Vec<f64> = idx
-                    .iter()
-                    .map(|&i| inner.iter().position(|&j| j == i).map_or(x0[i], |p| f.x[p]))
-                    .collect();
-                let from = inner.iter().map(|&i| params[i]).collect();
-                nested = Some((f.cost, x, from));
-            }
-        }
-        let mut best: Option<SubsetFit> = None;
-        let starts = nested
-            .map(|(_, x, from)| (x, from))
-            .into_iter()
-            .chain(std::iter::once((pick(x0), Vec::new())));
-        for (start, from) in starts {
-            runs += 1;
-            let Some(sol) = lm::solve(&problem, &start, MAX_ITERATIONS) else {
-                continue;
-            };
-            let c = cost(&sol.r);
-            if best.as_ref().is_none_or(|b| c < b.cost) {
-                best = Some(SubsetFit {
-                    x: sol.x.clone(),
-                    cost: c,
-                    sol,
-                    started_from: from,
-                });
-            }
-        }
-        fits[mask] = best;
-    }
-    let full = fits.pop().flatten()?;
-    Some(NestedFit {
-        sol: full.sol,
-        started_from: full.started_from,
-        runs,
-    })
-}
-
 impl Calibration {
     /// Muscle `m` with this calibration's fitted *shared* constants ([`Param::is_shared`]:
     /// friction, bladder stiffness and thickness, braid wall) in place of its own, its geometry
@@ -988,166 +753,6 @@ impl Calibration {
     /// The fitted value of `p`, SI, if it was fitted.
     pub fn value(&self, p: Param) -> Option<f64> {
         self.values.iter().find(|v| v.param == p).map(|v| v.value)
-    }
-
-    /// Another prototype's muscle with the fitted *shared* constants ([`Param::is_shared`])
-    /// applied: friction and thicknesses as fitted, the bladder stiffness multiplier on `base`'s
-    /// own law. Geometric parameters belong to the calibrated prototype and are not transferred.
-    pub fn apply(&self, base: &Muscle) -> Result<Muscle, ModelError> {
-        let (params, x): (Vec<Param>, Vec<f64>) = self
-            .values
-            .iter()
-            .filter(|v| v.param.is_shared())
-            .map(|v| (v.param, v.value))
-            .unzip();
-        let mut m = base.clone();
-        apply_shared(&mut m, base, &params, &x);
-        m.validate()?;
-        Ok(m)
-    }
-
-    /// A comment header for the calibrated muscle's TOML
-    /// (`muscle_file::to_toml(&cal.muscle, &cal.toml_header())`): source, fitted values with
-    /// standard errors, residual RMS.
-    pub fn toml_header(&self) -> String {
-        let mut s = format!(
-            "calibrated by bpm calibrate on {} ({} rows, force-based model)\n",
-            self.source,
-            self.residuals.len()
-        );
-        for v in &self.values {
-            let _ = writeln!(
-                s,
-                "{} = {} ± {} (start {})",
-                v.param.name(),
-                v.param.display(v.value),
-                v.std_error.map_or("–".to_string(), |e| v.param.display(e)),
-                v.param.display(v.start)
-            );
-        }
-        let _ = write!(
-            s,
-            "residual RMS {:.3} N (start {:.3} N)",
-            self.rms_n, self.start_rms_n
-        );
-        if !self.warnings.is_empty() {
-            let _ = write!(s, "; {} warning(s), see the report", self.warnings.len());
-        }
-        s
-    }
-
-    /// The residual chart data as CSV:
-    /// `row,prototype,length_cm,pressure_kpa,measured_n,start_n,predicted_n,residual_n`.
-    pub fn residuals_csv(&self) -> String {
-        let mut out = String::from(
-            "row,prototype,length_cm,pressure_kpa,measured_n,start_n,predicted_n,residual_n\n",
-        );
-        for r in &self.residuals {
-            let _ = writeln!(
-                out,
-                "{},{},{:.4},{:.3},{:.3},{:.3},{:.3},{:.3}",
-                r.row,
-                r.prototype,
-                r.length_m * 100.0,
-                r.pressure_pa / 1e3,
-                r.measured_n,
-                r.start_n,
-                r.predicted_n,
-                r.predicted_n - r.measured_n
-            );
-        }
-        out
-    }
-
-    /// A plain-text report: values ± standard errors, correlations, fit figures, warnings.
-    pub fn report(&self) -> String {
-        let mut s = String::new();
-        let _ = writeln!(
-            s,
-            "calibration of {} rows from {} (force-based model, prediction max(F, 0); {} iterations)",
-            self.residuals.len(),
-            self.source,
-            self.iterations
-        );
-        if self.values.len() > 1 {
-            let _ = writeln!(
-                s,
-                "best of {} runs over the nested subsets of the parameters; this one started from {}",
-                self.runs,
-                if self.started_from.is_empty() {
-                    "the starting muscle".to_string()
-                } else {
-                    let names: Vec<_> = self.started_from.iter().map(|p| p.name()).collect();
-                    format!("the fit of {}", names.join(","))
-                }
-            );
-        }
-        let _ = writeln!(
-            s,
-            "\n{:<18} {:>14} {:>14} {:>14}   bounds",
-            "parameter", "start", "fitted", "std error"
-        );
-        for v in &self.values {
-            let _ = writeln!(
-                s,
-                "{:<18} {:>14} {:>14} {:>14}   {} … {}",
-                v.param.name(),
-                v.param.display(v.start),
-                v.param.display(v.value),
-                v.std_error.map_or("–".to_string(), |e| v.param.display(e)),
-                v.param.display(v.lower),
-                v.param.display(v.upper)
-            );
-        }
-        if self.values.len() > 1 {
-            let _ = writeln!(s, "\ncorrelations:");
-            let _ = write!(s, "{:<18}", "");
-            for v in &self.values {
-                let _ = write!(s, " {:>18}", v.param.name());
-            }
-            s.push('\n');
-            for (v, row) in self.values.iter().zip(&self.correlation) {
-                let _ = write!(s, "{:<18}", v.param.name());
-                for c in row {
-                    let _ = write!(s, " {c:>18.4}");
-                }
-                s.push('\n');
-            }
-        }
-        if let Some(c) = self.condition_number {
-            let _ = writeln!(s, "condition number of the normalised JᵀJ: {c:.3e}");
-        }
-        let _ = writeln!(
-            s,
-            "\nresidual RMS {:.3} N (start {:.3} N), NRMS {}",
-            self.rms_n,
-            self.start_rms_n,
-            self.nrms_pct
-                .map_or("–".to_string(), |v| format!("{v:.2} %"))
-        );
-        let _ = writeln!(s, "\nper length:");
-        for l in &self.per_length {
-            let _ = writeln!(
-                s,
-                "  {:<20} {:>8.2} cm {:>4} rows  RMS {:>8.3} N  NRMS {}",
-                if l.prototype.is_empty() {
-                    "muscle"
-                } else {
-                    &l.prototype
-                },
-                l.length_m * 100.0,
-                l.rows,
-                l.rms_n,
-                l.nrms_pct.map_or("–".to_string(), |v| format!("{v:.2} %"))
-            );
-        }
-        if !self.warnings.is_empty() {
-            let _ = writeln!(s, "\nwarnings:");
-            for w in &self.warnings {
-                let _ = writeln!(s, "  - {w}");
-            }
-        }
-        s
     }
 }
 
