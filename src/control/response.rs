@@ -94,18 +94,10 @@ pub fn step(g: &Plant, c: &Pid) -> Option<StepFigures> {
     if !lp.stable || lp.poles.is_empty() {
         return None;
     }
-    let a = characteristic(g, c);
-    let b = poly::trim(&poly::mul(&g.num, &c.numerator()));
-    let m = a.len() - 1;
-    let lead = a[0];
-    let a: Vec<f64> = a.iter().map(|x| x / lead).collect();
-    let mut bp = vec![0.0; m + 1];
-    for (i, v) in b.iter().enumerate() {
-        bp[m + 1 - b.len() + i] = v / lead;
-    }
-    // y = d u + Σ c_i x_i with the strictly proper remainder.
-    let d = bp[0];
-    let cvec: Vec<f64> = (1..=m).map(|i| bp[i] - d * a[i]).collect();
+    let t = Canonical::new(
+        &characteristic(g, c),
+        &poly::trim(&poly::mul(&g.num, &c.numerator())),
+    );
     let fastest = lp.poles.iter().map(|p| p.abs()).fold(0.0, f64::max);
     let slowest = lp.poles.iter().map(|p| -p.re).fold(f64::INFINITY, f64::min);
     let horizon = 10.0 * 4.0 / slowest;
@@ -114,75 +106,159 @@ pub fn step(g: &Plant, c: &Pid) -> Option<StepFigures> {
         h = horizon / MAX_STEPS as f64;
     }
     let n = (horizon / h).ceil() as usize;
-    let final_value =
-        poly::eval(&b, Complex::real(0.0)).re / poly::eval(&a, Complex::real(0.0)).re / lead;
-    // States x_1 … x_m with x_i' = x_{i+1}, x_m' = u − Σ a_(m+1−i) x_i (controllable form).
-    let f = |x: &[f64]| -> Vec<f64> {
+    let mut x = vec![0.0; t.a.len() - 1];
+    let mut read = Reading::new(t.final_value, h, t.output(&x));
+    for k in 1..=n {
+        t.rk4(&mut x, h);
+        read.sample(k as f64 * h, t.output(&x));
+    }
+    Some(read.figures(n as f64 * h))
+}
+
+/// T(s) = b(s)/a(s) in controllable canonical form: states x_1 … x_m with x_i' = x_{i+1},
+/// x_m' = u − Σ a_(m+1−i) x_i, output y = d u + Σ c_i x_i with the strictly proper remainder.
+struct Canonical {
+    /// Denominator divided by its leading coefficient, highest power first.
+    a: Vec<f64>,
+    /// Output coefficients c_1 … c_m of the strictly proper part.
+    c: Vec<f64>,
+    /// Direct feedthrough d.
+    d: f64,
+    /// T(0), the unit step's final value.
+    final_value: f64,
+}
+
+impl Canonical {
+    /// From the denominator `den` and numerator `num`, highest power first, deg num ≤ deg den.
+    fn new(den: &[f64], num: &[f64]) -> Canonical {
+        let m = den.len() - 1;
+        let lead = den[0];
+        let a: Vec<f64> = den.iter().map(|x| x / lead).collect();
+        let mut bp = vec![0.0; m + 1];
+        for (i, v) in num.iter().enumerate() {
+            bp[m + 1 - num.len() + i] = v / lead;
+        }
+        let d = bp[0];
+        let c = (1..=m).map(|i| bp[i] - d * a[i]).collect();
+        let final_value =
+            poly::eval(num, Complex::real(0.0)).re / poly::eval(&a, Complex::real(0.0)).re / lead;
+        Canonical {
+            a,
+            c,
+            d,
+            final_value,
+        }
+    }
+
+    /// dx/dt under a unit step input.
+    fn derivative(&self, x: &[f64]) -> Vec<f64> {
+        let m = x.len();
         let mut dx = vec![0.0; m];
         dx[..m - 1].copy_from_slice(&x[1..m]);
-        dx[m - 1] = 1.0 - (0..m).map(|i| a[m - i] * x[i]).sum::<f64>();
+        dx[m - 1] = 1.0 - (0..m).map(|i| self.a[m - i] * x[i]).sum::<f64>();
         dx
-    };
-    // Output: with x_1 the lowest derivative, y = Σ c_(m−i) x_(i+1) + d.
-    let out = |x: &[f64]| d + (0..m).map(|i| cvec[m - 1 - i] * x[i]).sum::<f64>();
-    let mut x = vec![0.0; m];
-    let sg = final_value.signum();
-    let (mut peak, mut peak_t) = (out(&x), 0.0);
-    let (mut t10, mut t90) = (None, None);
-    let mut last_out = Some(0.0);
-    let band = 0.02 * final_value.abs();
-    let mut y_prev = out(&x);
-    // The instant in (t − h, t] at which the response, linear between steps, crosses `level`.
-    let cross = |t: f64, y0: f64, y1: f64, level: f64| {
+    }
+
+    /// The output; with x_1 the lowest derivative, y = Σ c_(m−i) x_(i+1) + d.
+    fn output(&self, x: &[f64]) -> f64 {
+        let m = x.len();
+        self.d + (0..m).map(|i| self.c[m - 1 - i] * x[i]).sum::<f64>()
+    }
+
+    /// One classical Runge–Kutta step of length `h` s.
+    fn rk4(&self, x: &mut [f64], h: f64) {
+        let k1 = self.derivative(x);
+        let x2: Vec<f64> = x.iter().zip(&k1).map(|(a, b)| a + 0.5 * h * b).collect();
+        let k2 = self.derivative(&x2);
+        let x3: Vec<f64> = x.iter().zip(&k2).map(|(a, b)| a + 0.5 * h * b).collect();
+        let k3 = self.derivative(&x3);
+        let x4: Vec<f64> = x.iter().zip(&k3).map(|(a, b)| a + h * b).collect();
+        let k4 = self.derivative(&x4);
+        for i in 0..x.len() {
+            x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+    }
+}
+
+/// Reads a step response sample by sample: the peak, the 10 % and 90 % crossings and the last
+/// entry into the ±2 % band, each crossing placed by linear interpolation between samples.
+struct Reading {
+    final_value: f64,
+    h: f64,
+    peak: f64,
+    peak_t: f64,
+    t10: Option<f64>,
+    t90: Option<f64>,
+    last_out: Option<f64>,
+    y_prev: f64,
+}
+
+impl Reading {
+    /// A reading of a response with final value `final_value`, sampled every `h` s, that starts
+    /// at `y0`.
+    fn new(final_value: f64, h: f64, y0: f64) -> Reading {
+        Reading {
+            final_value,
+            h,
+            peak: y0,
+            peak_t: 0.0,
+            t10: None,
+            t90: None,
+            last_out: Some(0.0),
+            y_prev: y0,
+        }
+    }
+
+    /// The instant in (t − h, t] at which the response, linear between steps, crosses `level`.
+    fn cross(&self, t: f64, y1: f64, level: f64) -> f64 {
+        let y0 = self.y_prev;
         if y1 == y0 {
             t
         } else {
-            t - h * ((y1 - level) / (y1 - y0)).clamp(0.0, 1.0)
+            t - self.h * ((y1 - level) / (y1 - y0)).clamp(0.0, 1.0)
         }
-    };
-    for k in 1..=n {
-        let k1 = f(&x);
-        let x2: Vec<f64> = x.iter().zip(&k1).map(|(a, b)| a + 0.5 * h * b).collect();
-        let k2 = f(&x2);
-        let x3: Vec<f64> = x.iter().zip(&k2).map(|(a, b)| a + 0.5 * h * b).collect();
-        let k3 = f(&x3);
-        let x4: Vec<f64> = x.iter().zip(&k3).map(|(a, b)| a + h * b).collect();
-        let k4 = f(&x4);
-        for i in 0..m {
-            x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
-        let t = k as f64 * h;
-        let y = out(&x);
-        if (y - peak) * sg > 0.0 {
-            peak = y;
-            peak_t = t;
-        }
-        if t10.is_none() && y * sg >= 0.1 * final_value.abs() {
-            t10 = Some(cross(t, y_prev, y, 0.1 * final_value));
-        }
-        if t90.is_none() && y * sg >= 0.9 * final_value.abs() {
-            t90 = Some(cross(t, y_prev, y, 0.9 * final_value));
-        }
-        if (y - final_value).abs() > band {
-            last_out = None;
-        } else if last_out.is_none() {
-            let edge = if y_prev > final_value {
-                final_value + band
-            } else {
-                final_value - band
-            };
-            last_out = Some(cross(t, y_prev, y, edge));
-        }
-        y_prev = y;
     }
-    Some(StepFigures {
-        final_value,
-        rise_time_s: t10.zip(t90).map(|(a, b)| b - a),
-        overshoot_pct: ((peak - final_value) / final_value * 100.0).max(0.0),
-        peak_time_s: peak_t,
-        settling_time_s: last_out,
-        horizon_s: n as f64 * h,
-    })
+
+    /// The response is `y` at time `t` s.
+    fn sample(&mut self, t: f64, y: f64) {
+        let fv = self.final_value;
+        let sg = fv.signum();
+        let band = 0.02 * fv.abs();
+        if (y - self.peak) * sg > 0.0 {
+            self.peak = y;
+            self.peak_t = t;
+        }
+        if self.t10.is_none() && y * sg >= 0.1 * fv.abs() {
+            self.t10 = Some(self.cross(t, y, 0.1 * fv));
+        }
+        if self.t90.is_none() && y * sg >= 0.9 * fv.abs() {
+            self.t90 = Some(self.cross(t, y, 0.9 * fv));
+        }
+        if (y - fv).abs() > band {
+            self.last_out = None;
+        } else if self.last_out.is_none() {
+            let edge = if self.y_prev > fv {
+                fv + band
+            } else {
+                fv - band
+            };
+            self.last_out = Some(self.cross(t, y, edge));
+        }
+        self.y_prev = y;
+    }
+
+    /// The figures of the response read over `horizon_s` s.
+    fn figures(&self, horizon_s: f64) -> StepFigures {
+        let fv = self.final_value;
+        StepFigures {
+            final_value: fv,
+            rise_time_s: self.t10.zip(self.t90).map(|(a, b)| b - a),
+            overshoot_pct: ((self.peak - fv) / fv * 100.0).max(0.0),
+            peak_time_s: self.peak_t,
+            settling_time_s: self.last_out,
+            horizon_s,
+        }
+    }
 }
 
 #[cfg(test)]
