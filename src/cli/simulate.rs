@@ -138,37 +138,12 @@ pub(super) fn simulate(args: SimulateArgs, ctx: Ctx) -> Result<(), CliError> {
     use crate::simulate as sim;
     use crate::units::Dimension;
     let v = args.valves.resolve()?;
-    let schedule = match &args.schedule {
-        Some(s) => sim::parse_schedule(s).map_err(|e| input(anyhow::anyhow!("--schedule: {e}")))?,
-        None => vec![crate::model::dynamics::Phase {
-            kind: crate::model::dynamics::PhaseKind::Inflate,
-            duration_s: quantity("duration", &args.duration, Dimension::Time)?,
-            opening: 1.0,
-        }],
-    };
-    let sharpness = match &args.friction_sharpness {
-        Some(k) => {
-            // K_f multiplies a velocity: "3 s/cm" is 300 s/m.
-            let (num, unit) = k.trim().split_once(' ').unwrap_or((k.trim(), ""));
-            let x: f64 = num.trim().parse().map_err(|_| {
-                input(anyhow::anyhow!(
-                    "--friction-sharpness: \"{k}\" is not a number with a unit, e.g. \"3 s/cm\""
-                ))
-            })?;
-            let factor = match unit.trim() {
-                "s/m" => 1.0,
-                "s/cm" => 100.0,
-                "s/mm" => 1000.0,
-                _ => {
-                    return Err(input(anyhow::anyhow!(
-                        "--friction-sharpness: unit of \"{k}\" must be s/m, s/cm or s/mm, e.g. \"3 s/cm\""
-                    )));
-                }
-            };
-            Some(x * factor)
-        }
-        None => None,
-    };
+    let schedule = schedule(&args)?;
+    let sharpness = args
+        .friction_sharpness
+        .as_deref()
+        .map(friction_sharpness)
+        .transpose()?;
     let (muscle, source) = match named_muscle(args.prototype.as_deref(), args.muscle.as_deref())? {
         Some(named) => named,
         // The tank test needs no muscle; a thesis prototype stands in for the unused geometry.
@@ -218,16 +193,57 @@ pub(super) fn simulate(args: SimulateArgs, ctx: Ctx) -> Result<(), CliError> {
         });
     }
     let owner = crate::output::Owner::new("simulate", "a simulation");
-    let out = args.out.clone().unwrap_or_else(|| {
-        let name = match &args.muscle {
-            Some(m) => m
-                .file_stem()
-                .map_or(String::new(), |s| slug(&s.to_string_lossy())),
-            None => slug(&req.source),
-        };
-        PathBuf::from("bpm-out").join(format!("simulate-{name}").trim_end_matches('-'))
-    });
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(&args, &req.source));
     write_result(ctx, &out, &owner, &files, &inputs)
+}
+
+/// The phases of `--schedule`, or one inflation of `--duration` at full opening.
+fn schedule(args: &SimulateArgs) -> Result<Vec<crate::model::dynamics::Phase>, CliError> {
+    use crate::units::Dimension;
+    Ok(match &args.schedule {
+        Some(s) => crate::simulate::parse_schedule(s)
+            .map_err(|e| input(anyhow::anyhow!("--schedule: {e}")))?,
+        None => vec![crate::model::dynamics::Phase {
+            kind: crate::model::dynamics::PhaseKind::Inflate,
+            duration_s: quantity("duration", &args.duration, Dimension::Time)?,
+            opening: 1.0,
+        }],
+    })
+}
+
+/// `--friction-sharpness` K_f in s/m: it multiplies a velocity, so "3 s/cm" is 300 s/m.
+fn friction_sharpness(k: &str) -> Result<f64, CliError> {
+    let (num, unit) = k.trim().split_once(' ').unwrap_or((k.trim(), ""));
+    let x: f64 = num.trim().parse().map_err(|_| {
+        input(anyhow::anyhow!(
+            "--friction-sharpness: \"{k}\" is not a number with a unit, e.g. \"3 s/cm\""
+        ))
+    })?;
+    let factor = match unit.trim() {
+        "s/m" => 1.0,
+        "s/cm" => 100.0,
+        "s/mm" => 1000.0,
+        _ => {
+            return Err(input(anyhow::anyhow!(
+                "--friction-sharpness: unit of \"{k}\" must be s/m, s/cm or s/mm, e.g. \"3 s/cm\""
+            )));
+        }
+    };
+    Ok(x * factor)
+}
+
+/// `bpm-out/simulate-NAME`, NAME the muscle file's stem or the prototype code.
+fn default_out(args: &SimulateArgs, source: &str) -> PathBuf {
+    let name = match &args.muscle {
+        Some(m) => m
+            .file_stem()
+            .map_or(String::new(), |s| slug(&s.to_string_lossy())),
+        None => slug(source),
+    };
+    PathBuf::from("bpm-out").join(format!("simulate-{name}").trim_end_matches('-'))
 }
 
 /// A simulation error as a CLI error: internal failures exit 1; input errors exit 2, prefixed
