@@ -95,60 +95,36 @@ fn parse_range(flag: &str, text: &str, dim: Dimension) -> Result<(f64, f64), Cli
     Ok((lo, hi))
 }
 
-pub(super) fn export(args: ExportArgs, ctx: Ctx) -> Result<(), CliError> {
-    let format = match args.to {
-        ExportFormatArg::Opensim => Format::OpenSim,
-        ExportFormatArg::Mujoco => Format::MuJoCo,
-        ExportFormatArg::ForceMap => Format::ForceMap,
-    };
-    let exporter = format.exporter();
-    let out_text = args.out.to_string_lossy().to_string();
-    let Some(stem) = out_text.strip_suffix(exporter.suffix()) else {
+/// `--FLAG`'s quantity, which must be above zero (`example` shows a valid value).
+fn positive(flag: &str, text: &str, dim: Dimension, example: &str) -> Result<f64, CliError> {
+    let v = quantity(flag, text, dim)?;
+    if v.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return Err(input(anyhow::anyhow!(
-            "--out {out_text}: the {} export's main file ends with {}, e.g. --out muscle{}",
-            exporter.name(),
-            exporter.suffix(),
-            exporter.suffix()
-        )));
-    };
-    let limit = quantity("max-pressure", &args.max_pressure, Dimension::Pressure)?;
-    if limit.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
-        return Err(input(anyhow::anyhow!(
-            "--max-pressure: must be above zero, e.g. --max-pressure \"250 kPa\""
+            "--{flag}: must be above zero, e.g. --{flag} \"{example}\""
         )));
     }
-    let mass = quantity("mass", &args.mass, Dimension::Mass)?;
-    if mass.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
-        return Err(input(anyhow::anyhow!(
-            "--mass: must be above zero, e.g. --mass \"4.6 kg\""
-        )));
+    Ok(v)
+}
+
+/// An export error as a CLI error: bad input exits 2, anything else 1.
+fn export_error(e: export::ExportError) -> CliError {
+    if e.is_input() {
+        input(e)
+    } else {
+        CliError::Internal(e.into())
     }
-    let (muscle, source) = match (&args.prototype, &args.muscle) {
-        (Some(code), _) => (
-            crate::simulate::prototype_muscle(code)
-                .map_err(|e| input(anyhow::anyhow!("--prototype: {e}")))?,
-            code.clone(),
-        ),
-        (None, Some(path)) => (
-            crate::muscle_file::load(path).map_err(input)?,
-            path.display().to_string(),
-        ),
-        (None, None) => unreachable!("clap requires --muscle or --prototype"),
-    };
-    let export_err = |e: export::ExportError| {
-        if e.is_input() {
-            input(e)
-        } else {
-            CliError::Internal(e.into())
-        }
-    };
-    let motion = match args.friction {
-        FrictionArg::Contracting => Motion::Contracting,
-        FrictionArg::Stretching => Motion::Stretching,
-        FrictionArg::None => Motion::Frictionless,
-    };
-    let mut range = export::default_range(&muscle, limit, motion)
-        .map_err(|e| export_err(export::ExportError::Model(e)))?;
+}
+
+/// The operating range of the fit (the model's default, narrowed by `--length-range` and
+/// `--pressure-range`) and the flags that set it, for the range check's messages.
+fn operating_range(
+    args: &ExportArgs,
+    muscle: &crate::model::Muscle,
+    limit: f64,
+    motion: Motion,
+) -> Result<(OperatingRange, RangeFlags), CliError> {
+    let mut range = export::default_range(muscle, limit, motion)
+        .map_err(|e| export_error(export::ExportError::Model(e)))?;
     if let Some(t) = &args.length_range {
         (range.length_min_m, range.length_max_m) =
             parse_range("length-range", t, Dimension::Length)?;
@@ -170,9 +146,44 @@ pub(super) fn export(args: ExportArgs, ctx: Ctx) -> Result<(), CliError> {
         },
         limit_source: format!(" (--max-pressure {})", args.max_pressure),
     };
-    export::check_range(&muscle, &range, limit, &flags).map_err(export_err)?;
-    let job = export::Job::new(muscle, source, range, motion, mass).map_err(export_err)?;
-    let rendered = export::render(format, &job).map_err(export_err)?;
+    Ok((range, flags))
+}
+
+pub(super) fn export(args: ExportArgs, ctx: Ctx) -> Result<(), CliError> {
+    let format = match args.to {
+        ExportFormatArg::Opensim => Format::OpenSim,
+        ExportFormatArg::Mujoco => Format::MuJoCo,
+        ExportFormatArg::ForceMap => Format::ForceMap,
+    };
+    let exporter = format.exporter();
+    let out_text = args.out.to_string_lossy().to_string();
+    let Some(stem) = out_text.strip_suffix(exporter.suffix()) else {
+        return Err(input(anyhow::anyhow!(
+            "--out {out_text}: the {} export's main file ends with {}, e.g. --out muscle{}",
+            exporter.name(),
+            exporter.suffix(),
+            exporter.suffix()
+        )));
+    };
+    let limit = positive(
+        "max-pressure",
+        &args.max_pressure,
+        Dimension::Pressure,
+        "250 kPa",
+    )?;
+    let mass = positive("mass", &args.mass, Dimension::Mass, "4.6 kg")?;
+    let (muscle, source) =
+        super::simulate::named_muscle(args.prototype.as_deref(), args.muscle.as_deref())?
+            .expect("clap requires --muscle or --prototype");
+    let motion = match args.friction {
+        FrictionArg::Contracting => Motion::Contracting,
+        FrictionArg::Stretching => Motion::Stretching,
+        FrictionArg::None => Motion::Frictionless,
+    };
+    let (range, flags) = operating_range(&args, &muscle, limit, motion)?;
+    export::check_range(&muscle, &range, limit, &flags).map_err(export_error)?;
+    let job = export::Job::new(muscle, source, range, motion, mass).map_err(export_error)?;
+    let rendered = export::render(format, &job).map_err(export_error)?;
     let files: Vec<(PathBuf, Vec<u8>)> = rendered
         .files
         .iter()
