@@ -16,56 +16,7 @@ pub struct SimulatePage<'a> {
 
 impl HtmlReport for SimulatePage<'_> {
     fn page(&self) -> Page<'_> {
-        let s = self.summary;
-        let tank = s["mode"] == "tank";
-        let pick = |k: &str| {
-            s.get(k).map_or("—".to_string(), |v| match v {
-                Value::String(t) => t.clone(),
-                Value::Null => "—".into(),
-                x => x.to_string(),
-            })
-        };
-        let (headline, figures) = if tank {
-            (
-                format!(
-                    "Tank test: {} L filled from {} kPa",
-                    pick("tank_l"),
-                    pick("supply_kpa")
-                ),
-                vec![
-                    json!([
-                        "final pressure",
-                        format!("{} kPa", pick("final_pressure_kpa"))
-                    ]),
-                    json!(["air used", format!("{} g", pick("air_used_g"))]),
-                ],
-            )
-        } else {
-            (
-                format!(
-                    "{} lifting {} kg from {} kPa (gauge)",
-                    self.source,
-                    pick("mass_kg"),
-                    pick("supply_kpa")
-                ),
-                vec![
-                    json!([
-                        "steady contraction",
-                        format!("{} cm", pick("steady_contraction_cm"))
-                    ]),
-                    json!([
-                        "static equilibrium",
-                        format!("{} cm", pick("static_equilibrium_contraction_cm"))
-                    ]),
-                    json!([
-                        "peak velocity",
-                        format!("{} cm/s", pick("peak_velocity_cm_per_s"))
-                    ]),
-                    json!(["rise time", format!("{} s", pick("rise_time_s"))]),
-                    json!(["air used", format!("{} g", pick("air_used_g"))]),
-                ],
-            )
-        };
+        let (headline, figures) = self.verdict();
         let mut sections = vec![json!({
             "type": "verdict",
             "ok": true,
@@ -84,7 +35,7 @@ impl HtmlReport for SimulatePage<'_> {
         sections.push(facts_section(
             "summary",
             "Summary (summary.json)",
-            vec![("", json_rows(s))],
+            vec![("", json_rows(self.summary))],
         ));
         sections.push(json!({
             "type": "run",
@@ -108,4 +59,62 @@ impl HtmlReport for SimulatePage<'_> {
             run_rows: Vec::new(),
         }
     }
+}
+
+impl SimulatePage<'_> {
+    /// The verdict's headline and figures: the tank's final pressure, or the lift's contraction,
+    /// velocity, rise time and air.
+    fn verdict(&self) -> (String, Vec<Value>) {
+        let s = self.summary;
+        if s["mode"] == "tank" {
+            (
+                format!(
+                    "Tank test: {} L filled from {} kPa",
+                    pick(s, "tank_l"),
+                    pick(s, "supply_kpa")
+                ),
+                vec![
+                    json!([
+                        "final pressure",
+                        format!("{} kPa", pick(s, "final_pressure_kpa"))
+                    ]),
+                    json!(["air used", format!("{} g", pick(s, "air_used_g"))]),
+                ],
+            )
+        } else {
+            (
+                format!(
+                    "{} lifting {} kg from {} kPa (gauge)",
+                    self.source,
+                    pick(s, "mass_kg"),
+                    pick(s, "supply_kpa")
+                ),
+                vec![
+                    json!([
+                        "steady contraction",
+                        format!("{} cm", pick(s, "steady_contraction_cm"))
+                    ]),
+                    json!([
+                        "static equilibrium",
+                        format!("{} cm", pick(s, "static_equilibrium_contraction_cm"))
+                    ]),
+                    json!([
+                        "peak velocity",
+                        format!("{} cm/s", pick(s, "peak_velocity_cm_per_s"))
+                    ]),
+                    json!(["rise time", format!("{} s", pick(s, "rise_time_s"))]),
+                    json!(["air used", format!("{} g", pick(s, "air_used_g"))]),
+                ],
+            )
+        }
+    }
+}
+
+/// Summary field `k` as text: a string as it is, a missing or null field as "—".
+fn pick(s: &Value, k: &str) -> String {
+    s.get(k).map_or("—".to_string(), |v| match v {
+        Value::String(t) => t.clone(),
+        Value::Null => "—".into(),
+        x => x.to_string(),
+    })
 }
