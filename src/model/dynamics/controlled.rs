@@ -95,6 +95,61 @@ pub fn simulate_controlled(
     plan: &ControlPlan,
     ctrl: &mut dyn Controller,
 ) -> Result<ControlledResult, SimError> {
+    let n = check_plan(plan)?;
+    let mut cfg = cfg.clone();
+    cfg.schedule = vec![Phase {
+        kind: PhaseKind::Hold,
+        duration_s: plan.duration_s,
+        opening: 0.0,
+    }];
+    check(&cfg)?;
+    let cfg = &cfg;
+    let mut run = Run::new(m, cfg)?;
+    let mut commands = Vec::with_capacity(n);
+    let mut changes = plan.mass_changes.iter().peekable();
+    let mut mass_at: Vec<(f64, f64)> = vec![(0.0, cfg.mass_kg)];
+    for k in 0..n {
+        let t_k = k as f64 * plan.period_s;
+        while let Some((at, mass)) = changes.peek() {
+            if *at <= t_k + 1e-9 * plan.period_s {
+                run.set_mass(*mass);
+                mass_at.push((t_k, *mass));
+                changes.next();
+            } else {
+                break;
+            }
+        }
+        let obs = run.observe(m)?;
+        let cmd = limited(ctrl.command(&obs));
+        let phase = Phase {
+            kind: cmd.kind,
+            duration_s: plan.period_s,
+            opening: cmd.opening,
+        };
+        let t_end = ((k + 1) as f64 * plan.period_s).min(plan.duration_s);
+        run.phase_until(code(cmd.kind), &phase, t_end)?;
+        commands.push(cmd);
+    }
+    let sim = run.finish()?;
+    let sample_mass_kg = sim
+        .samples
+        .iter()
+        .map(|s| {
+            let i = mass_at.partition_point(|(t, _)| *t <= s.t_s + 1e-12);
+            mass_at[i.max(1) - 1].1
+        })
+        .collect();
+    Ok(ControlledResult {
+        sim,
+        commands,
+        sample_mass_kg,
+    })
+}
+
+/// Check `plan` before any step: a positive period, a duration within [`MAX_DURATION_S`], at
+/// most [`MAX_PERIODS`] controller periods (refused with the computing time they would take) and
+/// positive masses. Returns the number of periods.
+fn check_plan(plan: &ControlPlan) -> Result<usize, SimError> {
     let bad = |s: String| Err(SimError::Input(s));
     if !(plan.period_s.is_finite() && plan.period_s > 0.0) {
         return bad(format!(
@@ -125,60 +180,21 @@ pub fn simulate_controlled(
     {
         return bad("every mass after a change must be greater than zero".into());
     }
-    let mut cfg = cfg.clone();
-    cfg.schedule = vec![Phase {
-        kind: PhaseKind::Hold,
-        duration_s: plan.duration_s,
-        opening: 0.0,
-    }];
-    check(&cfg)?;
-    let cfg = &cfg;
-    let mut run = Run::new(m, cfg)?;
-    let n = periods as usize;
-    let mut commands = Vec::with_capacity(n);
-    let mut sample_mass = Vec::new();
-    let mut changes = plan.mass_changes.iter().peekable();
-    let mut mass_at: Vec<(f64, f64)> = vec![(0.0, cfg.mass_kg)];
-    for k in 0..n {
-        let t_k = k as f64 * plan.period_s;
-        while let Some((at, mass)) = changes.peek() {
-            if *at <= t_k + 1e-9 * plan.period_s {
-                run.set_mass(*mass);
-                mass_at.push((t_k, *mass));
-                changes.next();
-            } else {
-                break;
-            }
-        }
-        let obs = run.observe(m)?;
-        let mut cmd = ctrl.command(&obs);
-        cmd.opening = if cmd.opening.is_finite() {
-            cmd.opening.clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        if cmd.opening == 0.0 {
-            cmd.kind = PhaseKind::Hold;
-        }
-        let phase = Phase {
-            kind: cmd.kind,
-            duration_s: plan.period_s,
-            opening: cmd.opening,
-        };
-        let t_end = ((k + 1) as f64 * plan.period_s).min(plan.duration_s);
-        run.phase_until(code(cmd.kind), &phase, t_end)?;
-        commands.push(cmd);
+    Ok(periods as usize)
+}
+
+/// A controller's command as the valves take it: the opening limited to [0, 1] (a non-finite
+/// one closes the valve), and a closed valve a hold.
+fn limited(mut cmd: Command) -> Command {
+    cmd.opening = if cmd.opening.is_finite() {
+        cmd.opening.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    if cmd.opening == 0.0 {
+        cmd.kind = PhaseKind::Hold;
     }
-    let sim = run.finish()?;
-    for s in &sim.samples {
-        let i = mass_at.partition_point(|(t, _)| *t <= s.t_s + 1e-12);
-        sample_mass.push(mass_at[i.max(1) - 1].1);
-    }
-    Ok(ControlledResult {
-        sim,
-        commands,
-        sample_mass_kg: sample_mass,
-    })
+    cmd
 }
 
 impl Run<'_> {
