@@ -346,10 +346,9 @@ fn simulate(a: ControlSimulateArgs, ctx: Ctx) -> Result<(), CliError> {
     let outcome = csim::run_loop(&req).map_err(|e| input(anyhow::anyhow!("{e}")))?;
     let files = csim::files(&req, &outcome).map_err(|e| CliError::Internal(anyhow::anyhow!(e)))?;
     let owner = crate::output::Owner::new("control simulate", "a closed-loop simulation");
-    let out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| default_out(&a, &req.source));
+    let out = a.out.clone().unwrap_or_else(|| {
+        super::simulate::default_out("control", a.muscle.as_deref(), &req.source)
+    });
     write_result(ctx, &out, &owner, &files, &file_inputs(&a))?;
     for s in csim::steps(&req, &outcome.result) {
         ctx.note(&format!(
@@ -462,17 +461,6 @@ fn file_inputs(a: &ControlSimulateArgs) -> Vec<crate::output::Input<'_>> {
         });
     }
     inputs
-}
-
-/// `bpm-out/control-<muscle file or prototype>`.
-fn default_out(a: &ControlSimulateArgs, source: &str) -> PathBuf {
-    let name = match &a.muscle {
-        Some(m) => m
-            .file_stem()
-            .map_or(String::new(), |s| slug(&s.to_string_lossy())),
-        None => slug(source),
-    };
-    PathBuf::from("bpm-out").join(format!("control-{name}").trim_end_matches('-'))
 }
 
 fn dynamics_max_periods() -> usize {

@@ -196,7 +196,7 @@ pub(super) fn simulate(args: SimulateArgs, ctx: Ctx) -> Result<(), CliError> {
     let out = args
         .out
         .clone()
-        .unwrap_or_else(|| default_out(&args, &req.source));
+        .unwrap_or_else(|| default_out("simulate", args.muscle.as_deref(), &req.source));
     write_result(ctx, &out, &owner, &files, &inputs)
 }
 
@@ -235,15 +235,20 @@ fn friction_sharpness(k: &str) -> Result<f64, CliError> {
     Ok(x * factor)
 }
 
-/// `bpm-out/simulate-NAME`, NAME the muscle file's stem or the prototype code.
-fn default_out(args: &SimulateArgs, source: &str) -> PathBuf {
-    let name = match &args.muscle {
+/// `bpm-out/COMMAND-NAME`, NAME the slug of the muscle file's stem or, with no `--muscle`, of
+/// `source` (the prototype code); the folder `simulate` and `control simulate` write by default.
+pub(super) fn default_out(
+    command: &str,
+    muscle: Option<&std::path::Path>,
+    source: &str,
+) -> PathBuf {
+    let name = match muscle {
         Some(m) => m
             .file_stem()
             .map_or(String::new(), |s| slug(&s.to_string_lossy())),
         None => slug(source),
     };
-    PathBuf::from("bpm-out").join(format!("simulate-{name}").trim_end_matches('-'))
+    PathBuf::from("bpm-out").join(format!("{command}-{name}").trim_end_matches('-'))
 }
 
 /// A simulation error as a CLI error: internal failures exit 1; input errors exit 2, prefixed
