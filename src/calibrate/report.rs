@@ -61,6 +61,21 @@ impl Calibration {
     /// A plain-text report: values ± standard errors, correlations, fit figures, warnings.
     pub fn report(&self) -> String {
         let mut s = String::new();
+        self.write_header(&mut s);
+        self.write_parameters(&mut s);
+        self.write_correlations(&mut s);
+        self.write_residuals(&mut s);
+        if !self.warnings.is_empty() {
+            let _ = writeln!(s, "\nwarnings:");
+            for w in &self.warnings {
+                let _ = writeln!(s, "  - {w}");
+            }
+        }
+        s
+    }
+
+    /// What was fitted, from which rows, and which nested run won.
+    fn write_header(&self, s: &mut String) {
         let _ = writeln!(
             s,
             "calibration of {} rows from {} (force-based model, prediction max(F, 0); {} iterations)",
@@ -81,6 +96,10 @@ impl Calibration {
                 }
             );
         }
+    }
+
+    /// The fitted parameters: start, value, standard error and bounds.
+    fn write_parameters(&self, s: &mut String) {
         let _ = writeln!(
             s,
             "\n{:<18} {:>14} {:>14} {:>14}   bounds",
@@ -98,6 +117,10 @@ impl Calibration {
                 v.param.display(v.upper)
             );
         }
+    }
+
+    /// The correlation matrix (more than one parameter) and the condition number.
+    fn write_correlations(&self, s: &mut String) {
         if self.values.len() > 1 {
             let _ = writeln!(s, "\ncorrelations:");
             let _ = write!(s, "{:<18}", "");
@@ -113,6 +136,10 @@ impl Calibration {
                 s.push('\n');
             }
         }
+    }
+
+    /// The residual RMS and NRMS, overall and per length.
+    fn write_residuals(&self, s: &mut String) {
         if let Some(c) = self.condition_number {
             let _ = writeln!(s, "condition number of the normalised JᵀJ: {c:.3e}");
         }
@@ -140,12 +167,5 @@ impl Calibration {
                 l.nrms_pct.map_or("–".to_string(), |v| format!("{v:.2} %"))
             );
         }
-        if !self.warnings.is_empty() {
-            let _ = writeln!(s, "\nwarnings:");
-            for w in &self.warnings {
-                let _ = writeln!(s, "  - {w}");
-            }
-        }
-        s
     }
 }
