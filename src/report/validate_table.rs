@@ -92,64 +92,8 @@ impl ValidationFormat for TableFormat {
             ];
             section(&mut out, &title, &v.concentric, &conds, "cm", 2);
         }
-        let _ = writeln!(out, "Summary");
-        let _ = writeln!(
-            out,
-            "{:<21} {:>9} {:>13} {:>16} {:>14} {:>7}",
-            "model", "iso MAPE%", "iso range%", "better than CH%", "conc. MAE cm", "failed"
-        );
-        for (id, s) in &v.summary {
-            let _ = writeln!(
-                out,
-                "{:<21} {:>9} {:>13} {:>16} {:>14} {:>7}",
-                id.as_str(),
-                opt(s.isometric_mape_pct, 1),
-                opt(s.isometric_range_pct, 1),
-                opt(s.isometric_better_than_chou_hannaford_pct, 0),
-                opt(s.concentric_mae_cm, 2),
-                s.failed_rows
-            );
-        }
-        let _ = writeln!(
-            out,
-            "\nPer prototype (thesis: its model's ramp RMS over 0–207 kPa × √3, the end-point equivalent \
-             of an error that grows with pressure)"
-        );
-        let _ = writeln!(
-            out,
-            "{:<21} {:<22} {:>8} {:>9} {:>14} {:>7} {:>12} {:>11}",
-            "model",
-            "prototype",
-            "RMS N",
-            "% of max",
-            "thesis ramp/end",
-            "better",
-            "conc. bias cm",
-            "conc. MAE"
-        );
-        for (id, list) in &v.per_prototype {
-            for p in list {
-                let thesis = match (p.thesis_ramp_rms_n, p.thesis_end_point_rms_n) {
-                    (Some(a), Some(b)) => format!("{a:.1}/{b:.1}"),
-                    _ => "-".into(),
-                };
-                let better = p
-                    .better_than_thesis
-                    .map_or("-", |b| if b { "yes" } else { "no" });
-                let _ = writeln!(
-                    out,
-                    "{:<21} {:<22} {:>8} {:>9} {:>14} {:>7} {:>12} {:>11}",
-                    id.as_str(),
-                    p.prototype,
-                    opt(p.force_rms_n, 1),
-                    opt(p.force_rms_pct_of_max, 1),
-                    thesis,
-                    better,
-                    opt(p.contraction_bias_cm, 2),
-                    opt(p.contraction_mae_cm, 2)
-                );
-            }
-        }
+        summary(v, &mut out);
+        per_prototype(v, &mut out);
         if let Some(cv) = &v.cross_validation {
             cross_validation(cv, &mut out);
         }
@@ -157,6 +101,72 @@ impl ValidationFormat for TableFormat {
             floor(f, &mut out);
         }
         out
+    }
+}
+
+/// Every model's aggregate figures, a line each.
+fn summary(v: &Validation, out: &mut String) {
+    let _ = writeln!(out, "Summary");
+    let _ = writeln!(
+        out,
+        "{:<21} {:>9} {:>13} {:>16} {:>14} {:>7}",
+        "model", "iso MAPE%", "iso range%", "better than CH%", "conc. MAE cm", "failed"
+    );
+    for (id, s) in &v.summary {
+        let _ = writeln!(
+            out,
+            "{:<21} {:>9} {:>13} {:>16} {:>14} {:>7}",
+            id.as_str(),
+            opt(s.isometric_mape_pct, 1),
+            opt(s.isometric_range_pct, 1),
+            opt(s.isometric_better_than_chou_hannaford_pct, 0),
+            opt(s.concentric_mae_cm, 2),
+            s.failed_rows
+        );
+    }
+}
+
+/// Every model's figures per prototype, next to the thesis's own.
+fn per_prototype(v: &Validation, out: &mut String) {
+    let _ = writeln!(
+        out,
+        "\nPer prototype (thesis: its model's ramp RMS over 0–207 kPa × √3, the end-point equivalent \
+         of an error that grows with pressure)"
+    );
+    let _ = writeln!(
+        out,
+        "{:<21} {:<22} {:>8} {:>9} {:>14} {:>7} {:>12} {:>11}",
+        "model",
+        "prototype",
+        "RMS N",
+        "% of max",
+        "thesis ramp/end",
+        "better",
+        "conc. bias cm",
+        "conc. MAE"
+    );
+    for (id, list) in &v.per_prototype {
+        for p in list {
+            let thesis = match (p.thesis_ramp_rms_n, p.thesis_end_point_rms_n) {
+                (Some(a), Some(b)) => format!("{a:.1}/{b:.1}"),
+                _ => "-".into(),
+            };
+            let better = p
+                .better_than_thesis
+                .map_or("-", |b| if b { "yes" } else { "no" });
+            let _ = writeln!(
+                out,
+                "{:<21} {:<22} {:>8} {:>9} {:>14} {:>7} {:>12} {:>11}",
+                id.as_str(),
+                p.prototype,
+                opt(p.force_rms_n, 1),
+                opt(p.force_rms_pct_of_max, 1),
+                thesis,
+                better,
+                opt(p.contraction_bias_cm, 2),
+                opt(p.contraction_mae_cm, 2)
+            );
+        }
     }
 }
 
