@@ -6,14 +6,14 @@ use super::{
     Chart, ChartError, ChartKind, Figure, Files, Layout, OutputFormat, Panel, Series, nice_max,
     nice_range,
 };
-use crate::calibrate::Calibration;
+use crate::calibrate::{Calibration, Residual};
 
 /// The chart of a calibration.
 pub fn chart(cal: &Calibration) -> Result<Chart, ChartError> {
     if cal.residuals.is_empty() {
         return Err(ChartError::NoData("residuals", "no rows".into()));
     }
-    let kpa = |r: &crate::calibrate::Residual| r.pressure_pa / 1e3;
+    let kpa = |r: &Residual| r.pressure_pa / 1e3;
     let p_max = cal.residuals.iter().map(kpa).fold(0.0, f64::max);
     let f_max = cal
         .residuals
@@ -38,23 +38,7 @@ pub fn chart(cal: &Calibration) -> Result<Chart, ChartError> {
         x,
         nice_range(lo.min(-1.0) * 1.1, hi.max(1.0) * 1.1),
     );
-    // Group rows by (prototype, length), keeping file order.
-    let mut groups: Vec<(String, Vec<&crate::calibrate::Residual>)> = Vec::new();
-    for r in &cal.residuals {
-        let key = format!(
-            "{}{:.1} cm",
-            if r.prototype.is_empty() {
-                String::new()
-            } else {
-                format!("{}, ", r.prototype)
-            },
-            r.length_m * 100.0
-        );
-        match groups.iter_mut().find(|(k, _)| *k == key) {
-            Some((_, v)) => v.push(r),
-            None => groups.push((key, vec![r])),
-        }
-    }
+    let groups = groups(cal);
     for (i, (key, rows)) in groups.iter().take(12).enumerate() {
         let mut rows = rows.clone();
         rows.sort_by(|a, b| a.pressure_pa.total_cmp(&b.pressure_pa));
@@ -94,6 +78,27 @@ pub fn chart(cal: &Calibration) -> Result<Chart, ChartError> {
         panels: vec![forces, errors],
     };
     Ok(Chart::new(ChartKind::Residuals, figure))
+}
+
+/// The rows grouped by (prototype, length), each keyed by its legend label, in file order.
+fn groups(cal: &Calibration) -> Vec<(String, Vec<&Residual>)> {
+    let mut groups: Vec<(String, Vec<&Residual>)> = Vec::new();
+    for r in &cal.residuals {
+        let key = format!(
+            "{}{:.1} cm",
+            if r.prototype.is_empty() {
+                String::new()
+            } else {
+                format!("{}, ", r.prototype)
+            },
+            r.length_m * 100.0
+        );
+        match groups.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, v)) => v.push(r),
+            None => groups.push((key, vec![r])),
+        }
+    }
+    groups
 }
 
 /// `<stem>.svg` and `<stem>.png` of a calibration.
