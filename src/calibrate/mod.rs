@@ -577,15 +577,7 @@ pub fn calibrate(
     let x0: Vec<f64> = params.iter().map(|p| p.value_on(&groups[0].base)).collect();
     let (lower, upper, scale) = bounds(params, &groups);
     let measured: Vec<f64> = data.points.iter().map(|p| p.force_n).collect();
-    let start_pred = predict_all(&groups, params, &x0, m).map_err(|(i, source)| {
-        let p = &data.points[i];
-        CalibrateError::Unreachable {
-            file: file.clone(),
-            row: p.row,
-            length_cm: p.length_m * 100.0,
-            source,
-        }
-    })?;
+    let start_pred = start_prediction(data, &groups, params, &x0)?;
     let nested =
         fit_nested(&groups, params, &measured, &x0, (&lower, &upper, &scale)).ok_or_else(|| {
             CalibrateError::Numerical {
@@ -610,20 +602,7 @@ pub fn calibrate(
         &mut warnings,
     );
     let (prototypes, key_of) = fitted_prototypes(&file, &groups, params, &sol.x, m)?;
-    let residuals: Vec<Residual> = data
-        .points
-        .iter()
-        .enumerate()
-        .map(|(i, p)| Residual {
-            row: p.row,
-            prototype: key_of[i].clone(),
-            length_m: p.length_m,
-            pressure_pa: p.pressure_pa,
-            measured_n: p.force_n,
-            start_n: start_pred[i],
-            predicted_n: sol.r[i] + measured[i],
-        })
-        .collect();
+    let residuals = residuals_of(data, &key_of, &start_pred, &sol.r);
     let rms_n = rms(sol.r.iter().cloned());
     Ok(Calibration {
         source: file,
@@ -642,6 +621,48 @@ pub fn calibrate(
         started_from: nested.started_from,
         runs: nested.runs,
     })
+}
+
+/// The force of every row at the start values `x0`; a row the starting muscle cannot reach is
+/// refused with its row number.
+fn start_prediction(
+    data: &CalibrationData,
+    groups: &[Group],
+    params: &[Param],
+    x0: &[f64],
+) -> Result<Vec<f64>, CalibrateError> {
+    predict_all(groups, params, x0, data.points.len()).map_err(|(i, source)| {
+        let p = &data.points[i];
+        CalibrateError::Unreachable {
+            file: data.source.clone(),
+            row: p.row,
+            length_cm: p.length_m * 100.0,
+            source,
+        }
+    })
+}
+
+/// Every row's residual: its prototype key, the start and fitted forces (the fit's residual
+/// `r` is fitted − measured).
+fn residuals_of(
+    data: &CalibrationData,
+    key_of: &[String],
+    start_pred: &[f64],
+    r: &[f64],
+) -> Vec<Residual> {
+    data.points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| Residual {
+            row: p.row,
+            prototype: key_of[i].clone(),
+            length_m: p.length_m,
+            pressure_pa: p.pressure_pa,
+            measured_n: p.force_n,
+            start_n: start_pred[i],
+            predicted_n: r[i] + p.force_n,
+        })
+        .collect()
 }
 
 /// Refuse a fit the rows cannot carry: one prototype's geometry over several prototypes, or a
