@@ -210,3 +210,32 @@ fn bad_calibration_data_gets_a_clear_message() {
         .code(2)
         .stderr(predicate::str::contains("frobnicate"));
 }
+
+/// A row the starting muscle cannot reach is refused with its row and the model's reason, said
+/// once: the message already carries its cause, so no `caused by` line repeats it.
+#[test]
+fn an_unreachable_row_is_named_once() {
+    let dir = TempDir::new("unreachable");
+    let data = dir.0.join("far.csv");
+    std::fs::write(
+        &data,
+        "n,d_o_cm,end_cm,length_cm,pressure_kpa,force_n\n1,1.9,2.5,15.5,207,688\n1,1.9,2.5,80,207,100\n",
+    )
+    .unwrap();
+    let out = bpm()
+        .args(["calibrate", "--data"])
+        .arg(&data)
+        .arg("--out")
+        .arg(dir.0.join("m.toml"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("far.csv: row 2:"), "{err}");
+    assert_eq!(
+        err.matches("outside the reachable range").count(),
+        1,
+        "{err}"
+    );
+    assert!(!err.contains("caused by"), "{err}");
+}
