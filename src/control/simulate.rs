@@ -439,24 +439,7 @@ pub fn files(req: &ControlRequest, o: &Outcome) -> Result<Vec<(String, Vec<u8>)>
     let res = &o.result;
     let steps = steps(req, res);
     let dist = disturbances(req, res);
-    let tuning = o.tuning.as_ref().map(|t| {
-        let ph = |p: &super::tune::TunedPhase| {
-            json!({
-                "plant": p.plant.to_string(),
-                "fit_pct": p.identification.train.fit_pct.map(|v| r(v, 2)),
-                "warnings": p.identification.warnings,
-                "closed_loop_poles": p.design.poles.iter().map(|z| json!({"re": z.re, "im": z.im})).collect::<Vec<_>>(),
-                "separation": r(p.design.separation, 4),
-            })
-        };
-        json!({
-            "step_opening": super::tune::STEP_OPENING,
-            "step_s": super::tune::STEP_S,
-            "dt_s": super::tune::IDENTIFY_DT_S,
-            "contraction": ph(&t.contraction),
-            "relaxation": ph(&t.relaxation),
-        })
-    });
+    let tuning = o.tuning.as_ref().map(tuning_json);
     let cfg = &req.config;
     let summary = json!({
         "muscle": req.source,
@@ -488,26 +471,8 @@ pub fn files(req: &ControlRequest, o: &Outcome) -> Result<Vec<(String, Vec<u8>)>
                 .into_bytes(),
         ),
     ];
-    let setpoint: Vec<(f64, f64)> = res
-        .sim
-        .samples
-        .iter()
-        .map(|s| (s.t_s, setpoint_at(&req.setpoints, s.t_s)))
-        .collect();
-    let openings: Vec<(f64, f64, f64)> = res
-        .sim
-        .samples
-        .iter()
-        .map(|s| {
-            let k = ((s.t_s / req.period_s + 1e-9).floor() as usize).min(res.commands.len() - 1);
-            let c = res.commands[k];
-            match c.kind {
-                PhaseKind::Inflate => (s.t_s, c.opening, 0.0),
-                PhaseKind::Exhaust => (s.t_s, 0.0, c.opening),
-                PhaseKind::Hold => (s.t_s, 0.0, 0.0),
-            }
-        })
-        .collect();
+    let setpoint = setpoint_series(req, res);
+    let openings = openings_series(req, res);
     files.extend(
         crate::chart::control::render(
             &res.sim,
@@ -519,4 +484,51 @@ pub fn files(req: &ControlRequest, o: &Outcome) -> Result<Vec<(String, Vec<u8>)>
         .map_err(|e| e.to_string())?,
     );
     Ok(files)
+}
+
+/// The `tuning` block of `summary.json`: the identification steps and, per valve, the plant,
+/// its fit, warnings and the designed loop's poles.
+fn tuning_json(t: &super::tune::Tuning) -> serde_json::Value {
+    let ph = |p: &super::tune::TunedPhase| {
+        json!({
+            "plant": p.plant.to_string(),
+            "fit_pct": p.identification.train.fit_pct.map(|v| r(v, 2)),
+            "warnings": p.identification.warnings,
+            "closed_loop_poles": p.design.poles.iter().map(|z| json!({"re": z.re, "im": z.im})).collect::<Vec<_>>(),
+            "separation": r(p.design.separation, 4),
+        })
+    };
+    json!({
+        "step_opening": super::tune::STEP_OPENING,
+        "step_s": super::tune::STEP_S,
+        "dt_s": super::tune::IDENTIFY_DT_S,
+        "contraction": ph(&t.contraction),
+        "relaxation": ph(&t.relaxation),
+    })
+}
+
+/// The setpoint at every sample, (t s, m).
+fn setpoint_series(req: &ControlRequest, res: &ControlledResult) -> Vec<(f64, f64)> {
+    res.sim
+        .samples
+        .iter()
+        .map(|s| (s.t_s, setpoint_at(&req.setpoints, s.t_s)))
+        .collect()
+}
+
+/// The valve openings at every sample, (t s, inlet, exhaust).
+fn openings_series(req: &ControlRequest, res: &ControlledResult) -> Vec<(f64, f64, f64)> {
+    res.sim
+        .samples
+        .iter()
+        .map(|s| {
+            let k = ((s.t_s / req.period_s + 1e-9).floor() as usize).min(res.commands.len() - 1);
+            let c = res.commands[k];
+            match c.kind {
+                PhaseKind::Inflate => (s.t_s, c.opening, 0.0),
+                PhaseKind::Exhaust => (s.t_s, 0.0, c.opening),
+                PhaseKind::Hold => (s.t_s, 0.0, 0.0),
+            }
+        })
+        .collect()
 }
