@@ -53,14 +53,11 @@ pub fn candidate_points(
     m: Option<&Muscle>,
 ) -> Vec<Option<(f64, f64)>> {
     let panels = &chart.figure.panels;
-    let muscle = || m;
-    let length_at = |m: &Muscle, t: f64| geometry::frustum_shape(m, t).ok().map(|s| s.length_m);
-    let angle_at = |m: &Muscle, l: f64| geometry::frustum_angle_at_length(m, l).ok();
     let d_o = c.d_o_m * 100.0;
     let pts: Vec<Option<(f64, f64)>> = match chart.kind {
         ChartKind::Concentric => {
             let f_req = spec.mode.force_n();
-            let drawn = muscle().and_then(|m| {
+            let drawn = m.and_then(|m| {
                 let (crit, motion) = (spec.criterion, spec.force_motion);
                 super::concentric::drawn_stroke(crit, f_req, motion, m, c.pressure_pa)
             });
@@ -73,46 +70,8 @@ pub fn candidate_points(
                 l.map(|l| (c.force_n, l)),
             ]
         }
-        ChartKind::BraidAngle => {
-            let m = muscle();
-            let judged = m.and_then(|m| match (&spec.mode, spec.criterion) {
-                (Mode::Concentric { .. }, Criterion::Thesis) => Some(THESIS_ANGLES.1),
-                (Mode::Concentric { .. }, Criterion::FullStroke { .. }) => {
-                    angle_at(m, c.contracted_length_m?)
-                }
-                (Mode::Isometric { .. }, _) => angle_at(m, c.operating_length_m?),
-            });
-            let first = match (&spec.mode, spec.criterion) {
-                (Mode::Concentric { .. }, Criterion::FullStroke { rest_angle }) => rest_angle,
-                (Mode::Isometric { .. }, _) => CHARGE_ANGLE,
-                _ => THESIS_ANGLES.0,
-            };
-            let length = m.and_then(|m| {
-                let l = c.contracted_length_m.or(c.operating_length_m)?;
-                Some((angle_at(m, l)?.to_degrees(), l * 100.0))
-            });
-            let rest = m.and_then(|m| Some((first.to_degrees(), length_at(m, first)? * 100.0)));
-            vec![
-                judged.map(|t| (t.to_degrees(), c.force_n)),
-                // The length panel rings two points; the page marks the end of the stroke (or
-                // the operating point), and the rest length when there is none.
-                length.or(rest),
-            ]
-        }
-        ChartKind::EndFixture => {
-            let m = muscle();
-            let ratio = c.d_o_m * d40_over_d_o() / c.end_diameter_m;
-            let force = m.and_then(|m| {
-                super::force_at(m, THESIS_ANGLES.2, c.pressure_pa, spec.force_motion)
-            });
-            let stroke = m.and_then(|m| {
-                Some(length_at(m, THESIS_ANGLES.0)? - length_at(m, THESIS_ANGLES.2)?)
-            });
-            vec![
-                force.map(|f| (ratio, f)),
-                stroke.map(|s| (ratio, s * 100.0)),
-            ]
-        }
+        ChartKind::BraidAngle => braid_angle_points(spec, c, m),
+        ChartKind::EndFixture => end_fixture_points(spec, c, m),
         ChartKind::Candidate | ChartKind::Simulation | ChartKind::Residuals => panels
             .iter()
             .map(|p| match &p.subject {
@@ -130,4 +89,63 @@ pub fn candidate_points(
                 .filter(|p| p.0.is_finite() && p.1.is_finite())
         })
         .collect()
+}
+
+/// The braid-angle chart's points: force at the judged angle, and the length at the end of the
+/// stroke (or the operating point), else at the rest angle.
+fn braid_angle_points(
+    spec: &DesignSpec,
+    c: &Candidate,
+    m: Option<&Muscle>,
+) -> Vec<Option<(f64, f64)>> {
+    let judged = m.and_then(|m| match (&spec.mode, spec.criterion) {
+        (Mode::Concentric { .. }, Criterion::Thesis) => Some(THESIS_ANGLES.1),
+        (Mode::Concentric { .. }, Criterion::FullStroke { .. }) => {
+            angle_at(m, c.contracted_length_m?)
+        }
+        (Mode::Isometric { .. }, _) => angle_at(m, c.operating_length_m?),
+    });
+    let first = match (&spec.mode, spec.criterion) {
+        (Mode::Concentric { .. }, Criterion::FullStroke { rest_angle }) => rest_angle,
+        (Mode::Isometric { .. }, _) => CHARGE_ANGLE,
+        _ => THESIS_ANGLES.0,
+    };
+    let length = m.and_then(|m| {
+        let l = c.contracted_length_m.or(c.operating_length_m)?;
+        Some((angle_at(m, l)?.to_degrees(), l * 100.0))
+    });
+    let rest = m.and_then(|m| Some((first.to_degrees(), length_at(m, first)? * 100.0)));
+    vec![
+        judged.map(|t| (t.to_degrees(), c.force_n)),
+        // The length panel rings two points; the page marks the end of the stroke (or
+        // the operating point), and the rest length when there is none.
+        length.or(rest),
+    ]
+}
+
+/// The end-fixture chart's points: the force at 40° and the 20°–40° stroke against D_40/d.
+fn end_fixture_points(
+    spec: &DesignSpec,
+    c: &Candidate,
+    m: Option<&Muscle>,
+) -> Vec<Option<(f64, f64)>> {
+    let ratio = c.d_o_m * d40_over_d_o() / c.end_diameter_m;
+    let force =
+        m.and_then(|m| super::force_at(m, THESIS_ANGLES.2, c.pressure_pa, spec.force_motion));
+    let stroke =
+        m.and_then(|m| Some(length_at(m, THESIS_ANGLES.0)? - length_at(m, THESIS_ANGLES.2)?));
+    vec![
+        force.map(|f| (ratio, f)),
+        stroke.map(|s| (ratio, s * 100.0)),
+    ]
+}
+
+/// The overall length at braid angle `t` (rad), m.
+fn length_at(m: &Muscle, t: f64) -> Option<f64> {
+    geometry::frustum_shape(m, t).ok().map(|s| s.length_m)
+}
+
+/// The braid angle at overall length `l` (m), rad.
+fn angle_at(m: &Muscle, l: f64) -> Option<f64> {
+    geometry::frustum_angle_at_length(m, l).ok()
 }
