@@ -25,26 +25,7 @@ pub(super) fn statistics(
     let m = sol.r.len();
     let rss: f64 = sol.r.iter().map(|r| r * r).sum();
     let s2 = rss / (m - np) as f64;
-    let norms: Vec<f64> = (0..np)
-        .map(|i| {
-            sol.jacobian
-                .iter()
-                .map(|row| row[i] * row[i])
-                .sum::<f64>()
-                .sqrt()
-        })
-        .collect();
-    let nmax = norms.iter().cloned().fold(0.0, f64::max);
-    let active: Vec<usize> = (0..np)
-        .filter(|&i| norms[i] > 1e-12 * nmax && norms[i] > 0.0 && !sol.blind.contains(&i))
-        .collect();
-    for (i, p) in params.iter().enumerate() {
-        if !active.contains(&i) {
-            warnings.push(format!(
-                "{p} is not identifiable: no row's prediction depends on it here"
-            ));
-        }
-    }
+    let (norms, active) = active_columns(sol, params, warnings);
     let jn: Vec<Vec<f64>> = sol
         .jacobian
         .iter()
@@ -75,6 +56,53 @@ pub(super) fn statistics(
         ),
         None => {}
     }
+    dependence_warnings(params, &correlation, condition_number, warnings);
+    Statistics {
+        std_error,
+        correlation,
+        condition_number,
+    }
+}
+
+/// The Jacobian's column norms, and the columns a row's prediction depends on (the others, and
+/// those the solver held blind, get a warning and no statistics).
+fn active_columns(
+    sol: &lm::Solution,
+    params: &[Param],
+    warnings: &mut Vec<String>,
+) -> (Vec<f64>, Vec<usize>) {
+    let np = params.len();
+    let norms: Vec<f64> = (0..np)
+        .map(|i| {
+            sol.jacobian
+                .iter()
+                .map(|row| row[i] * row[i])
+                .sum::<f64>()
+                .sqrt()
+        })
+        .collect();
+    let nmax = norms.iter().cloned().fold(0.0, f64::max);
+    let active: Vec<usize> = (0..np)
+        .filter(|&i| norms[i] > 1e-12 * nmax && norms[i] > 0.0 && !sol.blind.contains(&i))
+        .collect();
+    for (i, p) in params.iter().enumerate() {
+        if !active.contains(&i) {
+            warnings.push(format!(
+                "{p} is not identifiable: no row's prediction depends on it here"
+            ));
+        }
+    }
+    (norms, active)
+}
+
+/// Warnings for a near-singular JᵀJ and for every pair of parameters the data cannot tell apart.
+fn dependence_warnings(
+    params: &[Param],
+    correlation: &[Vec<f64>],
+    condition_number: Option<f64>,
+    warnings: &mut Vec<String>,
+) {
+    let np = params.len();
     if let Some(c) = condition_number
         && c > CONDITION_LIMIT
     {
@@ -94,11 +122,6 @@ pub(super) fn statistics(
                 ));
             }
         }
-    }
-    Statistics {
-        std_error,
-        correlation,
-        condition_number,
     }
 }
 
