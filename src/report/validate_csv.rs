@@ -50,81 +50,97 @@ impl ValidationFormat for CsvFormat {
             String::from("table,row,prototype,measured,model,predicted,error_pct,reason\n");
         lines(&mut out, "isometric", &v.isometric);
         lines(&mut out, "concentric", &v.concentric);
-        // Per-prototype figures as a second table, after one blank line.
-        out.push_str(
-            "\nprototype,model,isometric_rows,force_rms_n,force_rms_pct_of_max,thesis_ramp_rms_n,thesis_end_point_rms_n,better_than_thesis,concentric_rows,contraction_bias_cm,contraction_mae_cm\n",
-        );
-        let f = |x: Option<f64>| x.map(|x| format!("{x:.3}")).unwrap_or_default();
-        for (id, list) in &v.per_prototype {
-            for p in list {
-                let _ = writeln!(
-                    out,
-                    "{},{id},{},{},{},{},{},{},{},{},{}",
-                    p.prototype,
-                    p.isometric_rows,
-                    f(p.force_rms_n),
-                    f(p.force_rms_pct_of_max),
-                    f(p.thesis_ramp_rms_n),
-                    f(p.thesis_end_point_rms_n),
-                    p.better_than_thesis
-                        .map(|b| b.to_string())
-                        .unwrap_or_default(),
-                    p.concentric_rows,
-                    f(p.contraction_bias_cm),
-                    f(p.contraction_mae_cm)
-                );
-            }
-        }
+        per_prototype(v, &mut out);
         if let Some(cv) = &v.cross_validation {
-            // Leave-one-prototype-out figures as a third table, after one blank line.
-            out.push_str(
-                "\nheld_out,fitted,training_rows,training_rms_n,force_rms_n,force_rms_pct_of_max,contraction_bias_cm,contraction_mae_cm,default_force_rms_n,default_force_rms_pct_of_max,default_contraction_bias_cm,default_contraction_mae_cm\n",
-            );
-            for fold in &cv.folds {
-                let fitted: Vec<String> = fold
-                    .values
-                    .iter()
-                    .map(|p| format!("{}={:.6e}", p.param, p.value))
-                    .collect();
-                let (h, d) = (&fold.held_out, &fold.default);
-                let _ = writeln!(
-                    out,
-                    "{},{},{},{:.3},{},{},{},{},{},{},{},{}",
-                    fold.prototype,
-                    fitted.join(";"),
-                    fold.training_rows,
-                    fold.training_rms_n,
-                    f(h.force_rms_n),
-                    f(h.force_rms_pct_of_max),
-                    f(h.contraction_bias_cm),
-                    f(h.contraction_mae_cm),
-                    f(d.force_rms_n),
-                    f(d.force_rms_pct_of_max),
-                    f(d.contraction_bias_cm),
-                    f(d.contraction_mae_cm)
-                );
-            }
+            cross_validation(cv, &mut out);
         }
         if let Some(fl) = &v.floor {
-            // The floor per prototype as a fourth table, after one blank line.
-            out.push_str(
-                "\nfloor_prototype,table,rows,replicate_rows,force_rms_n,force_rms_pct_of_max,contraction_bias_cm,contraction_mae_cm\n",
-            );
-            for p in fl.isometric.iter().flat_map(|i| &i.per_prototype) {
-                let _ = writeln!(
-                    out,
-                    "{},isometric,{},{},{:.3},{:.3},,",
-                    p.prototype, p.rows, p.replicate_rows, p.rms_n, p.rms_pct_of_max
-                );
-            }
-            for p in fl.concentric.iter().flat_map(|c| &c.per_prototype) {
-                let _ = writeln!(
-                    out,
-                    "{},concentric,{},{},,,{:.3},{:.3}",
-                    p.prototype, p.rows, p.replicate_rows, p.bias_cm, p.mae_cm
-                );
-            }
+            floor(fl, &mut out);
         }
         out
+    }
+}
+
+/// Three decimals, or empty for a figure that does not exist.
+fn f(x: Option<f64>) -> String {
+    x.map(|x| format!("{x:.3}")).unwrap_or_default()
+}
+
+/// The per-prototype figures as a second table, after one blank line.
+fn per_prototype(v: &Validation, out: &mut String) {
+    out.push_str(
+        "\nprototype,model,isometric_rows,force_rms_n,force_rms_pct_of_max,thesis_ramp_rms_n,thesis_end_point_rms_n,better_than_thesis,concentric_rows,contraction_bias_cm,contraction_mae_cm\n",
+    );
+    for (id, list) in &v.per_prototype {
+        for p in list {
+            let _ = writeln!(
+                out,
+                "{},{id},{},{},{},{},{},{},{},{},{}",
+                p.prototype,
+                p.isometric_rows,
+                f(p.force_rms_n),
+                f(p.force_rms_pct_of_max),
+                f(p.thesis_ramp_rms_n),
+                f(p.thesis_end_point_rms_n),
+                p.better_than_thesis
+                    .map(|b| b.to_string())
+                    .unwrap_or_default(),
+                p.concentric_rows,
+                f(p.contraction_bias_cm),
+                f(p.contraction_mae_cm)
+            );
+        }
+    }
+}
+
+/// The leave-one-prototype-out figures as a third table, after one blank line.
+fn cross_validation(cv: &crate::validate::cv::CrossValidation, out: &mut String) {
+    out.push_str(
+        "\nheld_out,fitted,training_rows,training_rms_n,force_rms_n,force_rms_pct_of_max,contraction_bias_cm,contraction_mae_cm,default_force_rms_n,default_force_rms_pct_of_max,default_contraction_bias_cm,default_contraction_mae_cm\n",
+    );
+    for fold in &cv.folds {
+        let fitted: Vec<String> = fold
+            .values
+            .iter()
+            .map(|p| format!("{}={:.6e}", p.param, p.value))
+            .collect();
+        let (h, d) = (&fold.held_out, &fold.default);
+        let _ = writeln!(
+            out,
+            "{},{},{},{:.3},{},{},{},{},{},{},{},{}",
+            fold.prototype,
+            fitted.join(";"),
+            fold.training_rows,
+            fold.training_rms_n,
+            f(h.force_rms_n),
+            f(h.force_rms_pct_of_max),
+            f(h.contraction_bias_cm),
+            f(h.contraction_mae_cm),
+            f(d.force_rms_n),
+            f(d.force_rms_pct_of_max),
+            f(d.contraction_bias_cm),
+            f(d.contraction_mae_cm)
+        );
+    }
+}
+
+/// The floor per prototype as a fourth table, after one blank line.
+fn floor(fl: &crate::validate::floor::Floor, out: &mut String) {
+    out.push_str(
+        "\nfloor_prototype,table,rows,replicate_rows,force_rms_n,force_rms_pct_of_max,contraction_bias_cm,contraction_mae_cm\n",
+    );
+    for p in fl.isometric.iter().flat_map(|i| &i.per_prototype) {
+        let _ = writeln!(
+            out,
+            "{},isometric,{},{},{:.3},{:.3},,",
+            p.prototype, p.rows, p.replicate_rows, p.rms_n, p.rms_pct_of_max
+        );
+    }
+    for p in fl.concentric.iter().flat_map(|c| &c.per_prototype) {
+        let _ = writeln!(
+            out,
+            "{},concentric,{},{},,,{:.3},{:.3}",
+            p.prototype, p.rows, p.replicate_rows, p.bias_cm, p.mae_cm
+        );
     }
 }
