@@ -243,17 +243,10 @@ pub fn render(
     let partial = (state_file.shard != Shard::ALL).then_some(state_file.shard);
     let (nearest, speed) = match partial {
         Some(_) => (None, sweep::speed::static_ranking(spec, st)),
-        None => {
-            let achievable = st
-                .misses
-                .items
-                .first()
-                .and_then(|c| eval::achievable_stroke(spec, c));
-            (
-                design_md::nearest_sentence(spec, st, achievable),
-                sweep::speed::search(spec, st, progress),
-            )
-        }
+        None => (
+            nearest_miss(spec, st),
+            sweep::speed::search(spec, st, progress),
+        ),
     };
     let ranked = &speed.ranked;
     let verdict = verdict_of(partial, st, &speed, nearest.as_deref());
@@ -316,6 +309,18 @@ pub fn render(
         pareto: st.pareto.items.clone(),
         misses: st.misses.items.clone(),
     })
+}
+
+/// The one-sentence verdict of a whole grid with nothing feasible: its nearest miss (with, for a
+/// full-stroke spec, the stroke over which it still delivers the force); `None` when a candidate
+/// is feasible.
+fn nearest_miss(spec: &DesignSpec, st: &SweepState) -> Option<String> {
+    let achievable = st
+        .misses
+        .items
+        .first()
+        .and_then(|c| eval::achievable_stroke(spec, c));
+    design_md::nearest_sentence(spec, st, achievable)
 }
 
 /// A run's verdict: partial for a shard, else its best candidate, else why nothing is feasible
