@@ -82,24 +82,41 @@ impl Identification {
             sig(a.dt_s)
         );
         let _ = writeln!(s, "{}", a.equation());
-        let _ = writeln!(s, "\n{:<8} {:>14} {:>14}", "coef", "value", "std error");
-        for (i, (v, e)) in a.a.iter().zip(&a.a_std).enumerate() {
-            let _ = writeln!(
-                s,
-                "{:<8} {:>14} {:>14}",
-                format!("a{}", i + 1),
-                sig(*v),
-                sig(*e)
-            );
+        self.write_coefficients(&mut s);
+        self.write_continuous(&mut s);
+        let _ = writeln!(
+            s,
+            "\none-step residual RMS {} on {} equations",
+            sig(a.residual_rms),
+            a.equations
+        );
+        let _ = writeln!(s, "simulated, training part: {}", fit_text(&self.train));
+        if let Some(v) = &self.validation {
+            let _ = writeln!(s, "simulated, held-out tail: {}", fit_text(v));
         }
-        for (i, (v, e)) in a.b.iter().zip(&a.b_std).enumerate() {
-            let _ = writeln!(
-                s,
-                "{:<8} {:>14} {:>14}",
-                format!("b{}", i + 1),
-                sig(*v),
-                sig(*e)
-            );
+        if !self.warnings.is_empty() {
+            let _ = writeln!(s, "\nwarnings:");
+            for w in &self.warnings {
+                let _ = writeln!(s, "  - {w}");
+            }
+        }
+        s
+    }
+
+    /// The coefficients a, b and c with their standard errors.
+    fn write_coefficients(&self, s: &mut String) {
+        let a = &self.arx;
+        let _ = writeln!(s, "\n{:<8} {:>14} {:>14}", "coef", "value", "std error");
+        for (name, values, errors) in [("a", &a.a, &a.a_std), ("b", &a.b, &a.b_std)] {
+            for (i, (v, e)) in values.iter().zip(errors).enumerate() {
+                let _ = writeln!(
+                    s,
+                    "{:<8} {:>14} {:>14}",
+                    format!("{name}{}", i + 1),
+                    sig(*v),
+                    sig(*e)
+                );
+            }
         }
         let _ = writeln!(
             s,
@@ -108,6 +125,11 @@ impl Identification {
             sig(a.offset),
             sig(a.offset_std)
         );
+    }
+
+    /// The continuous transfer function, how it was obtained, its static gain, the poles and the
+    /// conditioning of the fit.
+    fn write_continuous(&self, s: &mut String) {
         let _ = writeln!(
             s,
             "\ncontinuous ({}): {}",
@@ -135,23 +157,6 @@ impl Identification {
             "condition number of the normalised ΦᵀΦ: {:.3e} (warning above {CONDITION_WARNING:.0e})",
             self.condition_number
         );
-        let _ = writeln!(
-            s,
-            "\none-step residual RMS {} on {} equations",
-            sig(a.residual_rms),
-            a.equations
-        );
-        let _ = writeln!(s, "simulated, training part: {}", fit_text(&self.train));
-        if let Some(v) = &self.validation {
-            let _ = writeln!(s, "simulated, held-out tail: {}", fit_text(v));
-        }
-        if !self.warnings.is_empty() {
-            let _ = writeln!(s, "\nwarnings:");
-            for w in &self.warnings {
-                let _ = writeln!(s, "  - {w}");
-            }
-        }
-        s
     }
 
     /// The JSON report of `bpm identify --format json`: `coefficients` (a, b, c and their
