@@ -62,7 +62,7 @@ impl ValidationFormat for CsvFormat {
 }
 
 /// Three decimals, or empty for a figure that does not exist.
-fn f(x: Option<f64>) -> String {
+fn three_places(x: Option<f64>) -> String {
     x.map(|x| format!("{x:.3}")).unwrap_or_default()
 }
 
@@ -78,16 +78,16 @@ fn per_prototype(v: &Validation, out: &mut String) {
                 "{},{id},{},{},{},{},{},{},{},{},{}",
                 p.prototype,
                 p.isometric_rows,
-                f(p.force_rms_n),
-                f(p.force_rms_pct_of_max),
-                f(p.thesis_ramp_rms_n),
-                f(p.thesis_end_point_rms_n),
+                three_places(p.force_rms_n),
+                three_places(p.force_rms_pct_of_max),
+                three_places(p.thesis_ramp_rms_n),
+                three_places(p.thesis_end_point_rms_n),
                 p.better_than_thesis
                     .map(|b| b.to_string())
                     .unwrap_or_default(),
                 p.concentric_rows,
-                f(p.contraction_bias_cm),
-                f(p.contraction_mae_cm)
+                three_places(p.contraction_bias_cm),
+                three_places(p.contraction_mae_cm)
             );
         }
     }
@@ -112,14 +112,14 @@ fn cross_validation(cv: &crate::validate::cv::CrossValidation, out: &mut String)
             fitted.join(";"),
             fold.training_rows,
             fold.training_rms_n,
-            f(h.force_rms_n),
-            f(h.force_rms_pct_of_max),
-            f(h.contraction_bias_cm),
-            f(h.contraction_mae_cm),
-            f(d.force_rms_n),
-            f(d.force_rms_pct_of_max),
-            f(d.contraction_bias_cm),
-            f(d.contraction_mae_cm)
+            three_places(h.force_rms_n),
+            three_places(h.force_rms_pct_of_max),
+            three_places(h.contraction_bias_cm),
+            three_places(h.contraction_mae_cm),
+            three_places(d.force_rms_n),
+            three_places(d.force_rms_pct_of_max),
+            three_places(d.contraction_bias_cm),
+            three_places(d.contraction_mae_cm)
         );
     }
 }
