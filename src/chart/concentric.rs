@@ -27,9 +27,9 @@ use super::{
     turns, with_value,
 };
 use crate::model::Muscle;
+use crate::model::equilibrium;
 use crate::model::force::Motion;
 use crate::model::geometry;
-use crate::model::roots::brent;
 use crate::spec::{Criterion, DesignSpec, Mode, MuscleFamily, THESIS_ANGLES};
 use crate::sweep::{Candidate, SweepState};
 
@@ -362,10 +362,7 @@ fn max_x(series: &[Series], extra: f64) -> f64 {
 
 /// The stroke the concentric chart draws for muscle `m` at gauge pressure `p_pa`, m (also where
 /// a report page marks a candidate, [`marks`](super::marks)). Thesis: L(20°) − L(40°).
-/// Full-stroke: the usable stroke, L(rest) − L(θ*) with θ* the largest braid angle up to the
-/// braid's contracted limit at which the force (with `motion`'s friction) is still the required
-/// `force_n` (the force falls as the muscle contracts; zero when it does not even pull it at
-/// rest).
+/// Full-stroke: the usable stroke at the required `force_n` ([`equilibrium::usable_stroke`]).
 pub(crate) fn drawn_stroke(
     criterion: Criterion,
     force_n: f64,
@@ -379,24 +376,10 @@ pub(crate) fn drawn_stroke(
             let b = geometry::frustum_shape(m, THESIS_ANGLES.2).ok()?;
             Some(a.length_m - b.length_m)
         }
-        Criterion::FullStroke { rest_angle } => usable_stroke(m, rest_angle, p_pa, force_n, motion),
+        Criterion::FullStroke { rest_angle } => {
+            equilibrium::usable_stroke(m, rest_angle, p_pa, force_n, motion)
+        }
     }
-}
-
-/// The full-stroke usable stroke of `m` from `rest` (rad) at `p_pa`, m (see [`drawn_stroke`]).
-fn usable_stroke(m: &Muscle, rest: f64, p_pa: f64, force_n: f64, motion: Motion) -> Option<f64> {
-    let l_rest = geometry::frustum_shape(m, rest).ok()?.length_m;
-    let limit = geometry::frustum_angle_range(m).ok()?.1;
-    let surplus = |t: f64| force_at(m, t, p_pa, motion).map(|f| f - force_n);
-    if surplus(rest)? < 0.0 {
-        return Some(0.0);
-    }
-    let end = if surplus(limit)? >= 0.0 {
-        limit
-    } else {
-        brent(|t| surplus(t).unwrap_or(f64::NAN), rest, limit, 1e-10).ok()?
-    };
-    Some(l_rest - geometry::frustum_shape(m, end).ok()?.length_m)
 }
 
 #[cfg(test)]

@@ -7,7 +7,8 @@
 //! where F(L) = m g, or at the shortest length the braid can reach. A muscle whose force at L_0 is
 //! already below m g does not lift the load and its contraction is zero.
 
-use super::force::{ForceModel, Motion};
+use super::force::{ForceBased, ForceModel, Motion};
+use super::geometry;
 use super::roots::brent;
 use super::{EQUILIBRIUM_SCAN_STEPS, GRAVITY, GaugePressure, ModelError, Muscle};
 
@@ -94,4 +95,65 @@ pub fn hanging_equilibrium(
         lifts: true,
         at_limit: true,
     })
+}
+
+/// The usable stroke of `m` from braid angle `rest` (rad) at gauge pressure `p_pa` (Pa), m: the
+/// longest contraction over which its force, with `motion`'s friction, still reaches `force_n`
+/// (N). The force falls as the muscle contracts (4-5, 5-17), so the stroke ends at the largest
+/// angle θ* up to the braid's contracted limit where F(θ*) = `force_n`: L(rest) − L(θ*), solved
+/// on the frustum geometry by Brent's method. Zero when the muscle does not even pull `force_n`
+/// at rest; `None` when the geometry or the force cannot be evaluated there. The full-stroke
+/// criterion's reading of a muscle: the concentric chart draws it and `bpm design` quotes it for
+/// the nearest miss.
+pub fn usable_stroke(
+    m: &Muscle,
+    rest: f64,
+    p_pa: f64,
+    force_n: f64,
+    motion: Motion,
+) -> Option<f64> {
+    let l_rest = geometry::frustum_shape(m, rest).ok()?.length_m;
+    let limit = geometry::frustum_angle_range(m).ok()?.1;
+    let surplus = |t: f64| {
+        let s = geometry::frustum_shape(m, t).ok()?;
+        let f = ForceBased::prepare(m, s).force(p_pa, motion);
+        f.is_finite().then_some(f - force_n)
+    };
+    if surplus(rest)? < 0.0 {
+        return Some(0.0);
+    }
+    let end = if surplus(limit)? >= 0.0 {
+        limit
+    } else {
+        brent(|t| surplus(t).unwrap_or(f64::NAN), rest, limit, 1e-10).ok()?
+    };
+    Some(l_rest - geometry::frustum_shape(m, end).ok()?.length_m)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    /// The usable stroke is the contraction of the same muscle lifting `force_n / g` from its rest
+    /// length: the length scan of [`hanging_equilibrium`] and the angle solve of
+    /// [`usable_stroke`] must agree.
+    #[test]
+    fn usable_stroke_is_the_hanging_contraction_from_rest() {
+        let m = Muscle::doumit_pet(2.0, 0.019, 0.013, 0.020).unwrap();
+        let rest = 20f64.to_radians();
+        let l_rest = geometry::frustum_shape(&m, rest).unwrap().length_m;
+        let p = 207e3;
+        for force_n in [20.0, 100.0, 300.0] {
+            let s = usable_stroke(&m, rest, p, force_n, Motion::Contracting).unwrap();
+            let eq =
+                hanging_equilibrium(&ForceBased, &m, GaugePressure(p), force_n / GRAVITY, l_rest)
+                    .unwrap();
+            assert!(eq.lifts && !eq.at_limit, "{force_n} N: {eq:?}");
+            assert_relative_eq!(s, eq.contraction_m, max_relative = 1e-6);
+        }
+        // A load the muscle cannot lift at rest leaves no stroke.
+        let too_heavy = usable_stroke(&m, rest, p, 1e5, Motion::Contracting).unwrap();
+        assert_eq!(too_heavy, 0.0);
+    }
 }

@@ -42,8 +42,6 @@ use super::candidate::{Candidate, Misses};
 use super::plan::Plan;
 use super::rank::score_of;
 use super::reference;
-use crate::model::force::ForceBased;
-use crate::model::geometry;
 use crate::model::{ATMOSPHERE_PA, ModelError};
 use crate::spec::{Criterion, DesignSpec, Mode, Physics};
 
@@ -328,7 +326,8 @@ pub fn eval_cell(plan: &Plan, cell: u64, sink: &mut impl Sink) -> Result<(), Mod
 }
 
 /// For a concentric `full-stroke` candidate: the stroke over which it still delivers the required
-/// force, m (used to tell a designer how close a miss came). `None` for other modes or criteria.
+/// force, m ([`usable_stroke`](crate::model::equilibrium::usable_stroke) at its pressure; used to
+/// tell a designer how close a miss came). `None` for other modes or criteria.
 pub fn achievable_stroke(spec: &DesignSpec, c: &Candidate) -> Option<f64> {
     let (Criterion::FullStroke { rest_angle }, Mode::Concentric { force_n, .. }) =
         (spec.criterion, &spec.mode)
@@ -336,20 +335,11 @@ pub fn achievable_stroke(spec: &DesignSpec, c: &Candidate) -> Option<f64> {
         return None;
     };
     let m = spec.family.build(c.turns, c.d_o_m, c.end_diameter_m).ok()?;
-    let (_, hi) = geometry::frustum_angle_range(&m).ok()?;
-    let rest = geometry::frustum_shape(&m, rest_angle).ok()?;
-    let f = |t: f64| {
-        geometry::frustum_shape(&m, t).map_or(f64::NAN, |s| {
-            ForceBased::prepare(&m, s).force(c.pressure_pa, spec.force_motion) - force_n
-        })
-    };
-    if f(rest_angle) <= 0.0 {
-        return Some(0.0);
-    }
-    let end = if f(hi) >= 0.0 {
-        hi
-    } else {
-        crate::model::roots::brent(f, rest_angle, hi, 1e-10).ok()?
-    };
-    Some(rest.length_m - geometry::frustum_shape(&m, end).ok()?.length_m)
+    crate::model::equilibrium::usable_stroke(
+        &m,
+        rest_angle,
+        c.pressure_pa,
+        *force_n,
+        spec.force_motion,
+    )
 }
