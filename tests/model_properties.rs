@@ -642,7 +642,11 @@ proptest! {
         let weight = mass * GRAVITY;
         let eq = ok(hanging_equilibrium(model, &m, GaugePressure(p), mass, l0), "equilibrium")?;
         prop_assert!(eq.lifts && !eq.at_limit, "{eq:?}");
-        let force = |l: f64| ok(model.force_at_length(&m, l, GaugePressure(p), Motion::Contracting), "F(l)");
+        // The force of the muscle inflated at L0 (its bladder compressed from there), which is
+        // what the equilibrium balances.
+        let force = |l: f64| {
+            ok(model.force_after_inflation(&m, l, GaugePressure(p), Motion::Contracting, l0), "F(l)")
+        };
         let f = force(eq.length_m)?;
         // `hanging_equilibrium` solves the length to 1e-9 m, which is worth |dF/dL|·1e-9 of
         // force; for a light load that exceeds 1e-6 m g (seen: m g = 0.2399 N, rel 1.07e-6), so

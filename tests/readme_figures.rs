@@ -59,16 +59,23 @@ fn per_prototype_table_matches_bpm_validate() {
     let text = readme();
     for p in v["per_prototype"]["force-based"].as_array().unwrap() {
         let key = p["prototype"].as_str().unwrap();
-        let Some(rms) = p["force_rms_n"].as_f64() else {
-            continue;
-        };
         let short = key.trim_end_matches("_B2");
-        let row = format!(
-            "| {short} | {rms:.1} N | {:.1} % | {:.1} → {:.1} N |",
-            p["force_rms_pct_of_max"].as_f64().unwrap(),
-            p["thesis_ramp_rms_n"].as_f64().unwrap(),
-            p["thesis_end_point_rms_n"].as_f64().unwrap()
-        );
+        // The contraction bias as the README prints it: "+0.24 cm", "−0.03 cm" or "–".
+        let bias = p["contraction_bias_cm"]
+            .as_f64()
+            .map_or("–".to_string(), |b| {
+                let b = format!("{b:+.2}");
+                format!("{} cm", b.replace('-', "−"))
+            });
+        let row = match p["force_rms_n"].as_f64() {
+            Some(rms) => format!(
+                "| {short} | {rms:.1} N | {:.1} % | {:.1} → {:.1} N | {bias} |",
+                p["force_rms_pct_of_max"].as_f64().unwrap(),
+                p["thesis_ramp_rms_n"].as_f64().unwrap(),
+                p["thesis_end_point_rms_n"].as_f64().unwrap()
+            ),
+            None => format!("| {short} (contraction only) | – | – | – | {bias} |"),
+        };
         assert!(text.contains(&row), "README lacks\n{row}");
     }
 }

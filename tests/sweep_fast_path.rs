@@ -10,6 +10,8 @@
 //!   tolerance of its unit ([`tolerance`]: lengths 10⁻¹² m, forces 10⁻⁹ N, air 10⁻¹⁵ m³, pressures
 //!   10⁻⁶ Pa, relative margins and shortfalls 10⁻¹¹), and candidates.csv byte for byte.
 
+mod common;
+
 use bpm_design::report::design_csv;
 use bpm_design::spec::{self, DesignSpec};
 use bpm_design::sweep::{self, Candidate, Shard, SweepState, reference};
@@ -389,4 +391,52 @@ fn a_familys_range_is_every_cells_own() {
         checked += 1;
     }
     assert!(checked > 1000, "{checked} cells checked");
+}
+
+/// A family whose bladder is wider than its braid (the thesis's 2.0 cm bladder in the 0.9 cm
+/// braid, B = 2.2 D_o) is compressed over the stroke (`model::bladder::Inflation`): the fast path
+/// carries that compression as the direct evaluation does, bit for bit with the thesis criterion
+/// and within the tolerance at full stroke, and a kept candidate's force is the muscle's force
+/// after inflation at rest, below its isometric force at the same shape.
+#[test]
+fn a_folded_bladder_is_compressed_alike_in_both_evaluations() {
+    use bpm_design::model::bladder::Inflation;
+    use bpm_design::model::force::ForceBased;
+    use bpm_design::model::{Muscle, geometry};
+    let dir = common::TempDir::new("folded-family");
+    let template = Muscle::doumit_pet(3.0, 0.009, 0.013, 0.020).unwrap();
+    let file = dir.0.join("d09.toml");
+    std::fs::write(
+        &file,
+        bpm_design::muscle_file::to_toml(&template, "n3_D0.9_E1.3_B2.0"),
+    )
+    .unwrap();
+    let thesis = spec_file("specs/thesis-concentric.toml")
+        .replace(
+            "muscle = \"doumit-pet\"",
+            &format!("muscle = {:?}", file.to_str().unwrap()),
+        )
+        .replace("force = \"225 N\"", "force = \"40 N\"")
+        .replace("stroke = \"7 cm\"", "stroke = \"3 cm\"");
+    assert_bit_identical(&thesis, "folded bladder, thesis criterion");
+    let s = parse(&thesis);
+    let fast = sweep::run(&s, Shard::ALL, &|_| {});
+    let c = fast.top.items.first().expect("a feasible design");
+    let m = s
+        .family
+        .build(c.turns, c.d_o_m, c.fixture_ratio * c.d_o_m)
+        .unwrap();
+    let rest = geometry::frustum_shape(&m, 20f64.to_radians()).unwrap();
+    let mid = geometry::frustum_shape(&m, 30f64.to_radians()).unwrap();
+    let after = ForceBased::prepare_after(&m, mid, &Inflation::new(&m, rest.length_m));
+    let motion = s.force_motion;
+    assert_eq!(c.force_n, after.force(c.pressure_pa, motion));
+    let isometric = ForceBased::prepare(&m, mid).force(c.pressure_pa, motion);
+    assert!(isometric - c.force_n > 1.0, "{} vs {isometric}", c.force_n);
+    let full = thesis.replace("criterion = \"thesis\"", "criterion = \"full-stroke\"");
+    let s = parse(&full);
+    let fast = sweep::run(&s, Shard::ALL, &|_| {});
+    let direct = reference::run(&s, Shard::ALL);
+    assert!(fast.feasible > 0, "full stroke: nothing feasible");
+    assert_close_states(&fast, &direct, "folded bladder, full stroke");
 }

@@ -180,14 +180,17 @@ fn long_runs_write_a_bounded_time_series_and_overlong_ones_are_refused() {
     let ten = dir.0.join("10s");
     run_prototype(&["--duration", "10 s"], &ten).success();
     let (a, b) = (summary(&out), summary(&ten));
-    for k in [
-        "peak_velocity_cm_per_s",
-        "rise_time_s",
-        "steady_contraction_cm",
-    ] {
+    for k in ["peak_velocity_cm_per_s", "steady_contraction_cm"] {
         let (x, y) = (a[k].as_f64().unwrap(), b[k].as_f64().unwrap());
         assert!((x - y).abs() <= 1e-3 * y.abs(), "{k}: {x} vs {y}");
     }
+    // The rise time is a crossing on that 0.01 s grid, of thresholds (10 and 90 % of the steady
+    // contraction) that differ in their last digits between the two runs: within one grid step.
+    let (x, y) = (
+        a["rise_time_s"].as_f64().unwrap(),
+        b["rise_time_s"].as_f64().unwrap(),
+    );
+    assert!((x - y).abs() <= 0.01 + 1e-9, "rise_time_s: {x} vs {y}");
     // 10⁶ s (it used to take 10⁸ steps and write 10⁸ rows): at most MAX_SAMPLES rows, few steps.
     let out = dir.0.join("1e6s");
     run_prototype(&["--duration", "1e6 s"], &out).success();

@@ -3,10 +3,12 @@
 //! The mass first stretches the deflated muscle to its deflated length L_0 (measured with the mass
 //! hung; this fixes the starting state, including a braid pre-expanded by a wide bladder). On
 //! inflation to the supply pressure the muscle contracts while its force, lowered by friction
-//! ([`Motion::Contracting`]), exceeds the weight m g; it stops at the first length below L_0
+//! ([`Motion::Contracting`]) and by the bladder it compresses on the way
+//! ([`ForceModel::force_after_inflation`] from L_0), exceeds the weight m g; it stops at the first length below L_0
 //! where F(L) = m g, or at the shortest length the braid can reach. A muscle whose force at L_0 is
 //! already below m g does not lift the load and its contraction is zero.
 
+use super::bladder::Inflation;
 use super::force::{ForceBased, ForceModel, Motion};
 use super::geometry;
 use super::roots::brent;
@@ -44,8 +46,9 @@ pub fn hanging_equilibrium(
             max_cm: lmax * 100.0,
         });
     }
+    // Inflated at L_0: the bladder is compressed from there on (`Inflation`).
     let net = |l: f64| -> Result<f64, ModelError> {
-        Ok(model.force_at_length(m, l, p, Motion::Contracting)? - weight)
+        Ok(model.force_after_inflation(m, l, p, Motion::Contracting, deflated_length_m)? - weight)
     };
     let start = net(deflated_length_m)?;
     if start <= 0.0 {
@@ -98,8 +101,8 @@ pub fn hanging_equilibrium(
 }
 
 /// The usable stroke of `m` from braid angle `rest` (rad) at gauge pressure `p_pa` (Pa), m: the
-/// longest contraction over which its force, with `motion`'s friction, still reaches `force_n`
-/// (N). The force falls as the muscle contracts (4-5, 5-17), so the stroke ends at the largest
+/// longest contraction over which its force, with `motion`'s friction and inflated at rest
+/// ([`ForceBased::prepare_after`]), still reaches `force_n` (N). The force falls as the muscle contracts (4-5, 5-17), so the stroke ends at the largest
 /// angle θ* up to the braid's contracted limit where F(θ*) = `force_n`: L(rest) − L(θ*), solved
 /// on the frustum geometry by Brent's method. Zero when the muscle does not even pull `force_n`
 /// at rest; `None` when the geometry or the force cannot be evaluated there. The full-stroke
@@ -114,9 +117,10 @@ pub fn usable_stroke(
 ) -> Option<f64> {
     let l_rest = geometry::frustum_shape(m, rest).ok()?.length_m;
     let limit = geometry::frustum_angle_range(m).ok()?.1;
+    let inflation = Inflation::new(m, l_rest);
     let surplus = |t: f64| {
         let s = geometry::frustum_shape(m, t).ok()?;
-        let f = ForceBased::prepare(m, s).force(p_pa, motion);
+        let f = ForceBased::prepare_after(m, s, &inflation).force(p_pa, motion);
         f.is_finite().then_some(f - force_n)
     };
     if surplus(rest)? < 0.0 {

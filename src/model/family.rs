@@ -55,6 +55,12 @@ impl MuscleFamily {
         MuscleFamily::from_muscle("doumit-pet".into(), template)
     }
 
+    /// The neo-Hookean modulus of the family's bladder law, Pa: every muscle of the family keeps
+    /// the template's law ([`Inflation::with_modulus`](super::bladder::Inflation::with_modulus)).
+    pub fn bladder_modulus_pa(&self) -> f64 {
+        self.template.bladder.law.neo_hookean_modulus_pa()
+    }
+
     /// A family from any muscle description. Its cone ratio is measured against the shortest
     /// reaching generator of its own braid; a template whose fixture is too wide for that keeps
     /// ratio 1.

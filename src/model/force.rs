@@ -32,8 +32,15 @@
 //! tension instead, as (5-16) is printed, counts the cone wall load twice; on the shipped data it
 //! gives 13.2 % isometric error instead of 11.3 % (measured while choosing the model, on a prototype
 //! of it before the Hertz term; the shipped model scores 11.1 %).
+//!
+//! A muscle that contracts under pressure compresses a bladder the gas holds against the braid;
+//! for a bladder wider than the braid that load is large ([`Inflation`], the module doc of
+//! [`bladder`](super::bladder)). It adds to F_l, so the force depends on where the muscle was
+//! inflated: [`ForceModel::force_after_inflation`] and [`ForceBased::prepare_after`] (concentric
+//! tests, a design's stroke, the simulation) against [`ForceModel::force_at_length`] and
+//! [`ForceBased::prepare`] (inflated where it is held: isometric tests).
 
-use super::bladder::bladder_state;
+use super::bladder::{Inflation, bladder_state};
 use super::friction::{Contact, hertz_contact, hertz_contact_with};
 use super::geometry::{self, Angle, Shape};
 use super::{GaugePressure, ModelError, Muscle, check_pressure};
@@ -76,6 +83,24 @@ pub trait ForceModel: Sync + Send {
 
     /// The overall lengths [min, max] in m at which the model can be evaluated.
     fn length_range(&self, m: &Muscle) -> Result<(f64, f64), ModelError>;
+
+    /// Muscle force in N at overall length `length_m` (m) and gauge pressure `p` of a muscle that
+    /// was inflated at length `inflated_at_m` (m) and has contracted (or been stretched) to
+    /// `length_m` under pressure, as in a concentric test. [`ForceModel::force_at_length`] is the
+    /// same muscle inflated where it is held (an isometric test). Only the force-based model
+    /// remembers the inflation (a bladder compressed under pressure, [`Inflation`]); for the
+    /// others this is their force at the length.
+    fn force_after_inflation(
+        &self,
+        m: &Muscle,
+        length_m: f64,
+        p: GaugePressure,
+        motion: Motion,
+        inflated_at_m: f64,
+    ) -> Result<f64, ModelError> {
+        let _ = inflated_at_m;
+        self.force_at_length(m, length_m, p, motion)
+    }
 }
 
 /// The ids of the built-in models.
@@ -320,6 +345,32 @@ impl ForceBased {
         Self::prepare_at(m, shape, &Angle::new(shape.theta), shape.theta_end.cos())
     }
 
+    /// [`ForceBased::prepare`] for a muscle that contracted to `shape` under pressure after it was
+    /// inflated as `inflation` says: the bladder's compression ([`Inflation`]) adds to the
+    /// longitudinal load F_l the fibres carry. A muscle with a thick bonded wall
+    /// ([`Wall`](super::wall::Wall)) has no separate bladder; its wall's axial load is already
+    /// in [`ForceBased::prepare`].
+    pub fn prepare_after(m: &Muscle, shape: Shape, inflation: &Inflation) -> Prepared {
+        let a = Angle::new(shape.theta);
+        Self::prepare_at_after(m, shape, &a, shape.theta_end.cos(), inflation)
+    }
+
+    /// [`ForceBased::prepare_after`] with the angle functions known, as [`ForceBased::prepare_at`].
+    #[inline]
+    pub fn prepare_at_after(
+        m: &Muscle,
+        shape: Shape,
+        a: &Angle,
+        cos_end: f64,
+        inflation: &Inflation,
+    ) -> Prepared {
+        let mut prep = Self::prepare_at(m, shape, a, cos_end);
+        if m.wall.is_none() {
+            prep.long_bladder_n -= inflation.compression_n(shape.diameter_m, shape.length_m);
+        }
+        prep
+    }
+
     /// [`ForceBased::prepare`] with the shape's angle functions (`a`, of `shape.theta`) and
     /// `cos_end` = cos θ_e already known: the same numbers (a sweep knows its angles' functions
     /// before its cells, and θ_e is one per muscle).
@@ -483,6 +534,20 @@ impl ForceModel for ForceBased {
     fn length_range(&self, m: &Muscle) -> Result<(f64, f64), ModelError> {
         geometry::frustum_length_range(m)
     }
+    fn force_after_inflation(
+        &self,
+        m: &Muscle,
+        l: f64,
+        p: GaugePressure,
+        motion: Motion,
+        inflated_at_m: f64,
+    ) -> Result<f64, ModelError> {
+        let p_pa = check_pressure(p)?;
+        let t = geometry::frustum_angle_at_length_within(m, l, geometry::frustum_angle_range(m)?)?;
+        let shape = geometry::frustum_shape(m, t)?;
+        let inflation = Inflation::new(m, inflated_at_m);
+        Ok(Self::prepare_after(m, shape, &inflation).force(p_pa, motion))
+    }
 }
 
 #[cfg(test)]
@@ -590,6 +655,37 @@ mod tests {
         assert!(
             e.contains("chou-hannaford") && e.contains("tondu-lopez"),
             "{e}"
+        );
+    }
+
+    #[test]
+    fn a_compressed_bladder_loads_the_fibres_and_their_friction() {
+        // n3_D0.9 (B = 2 cm) contracted from 20° to 40° while inflated: its bladder's compression
+        // C adds to F_l, so the force drops by C without friction and by C (1 ± μ_s) with it.
+        let m = Muscle::doumit_pet(3.0, 0.009, 0.013, 0.020).unwrap();
+        let rest = geometry::frustum_shape(&m, 20f64.to_radians()).unwrap();
+        let s = geometry::frustum_shape(&m, 40f64.to_radians()).unwrap();
+        let inf = Inflation::new(&m, rest.length_m);
+        let c = inf.compression_n(s.diameter_m, s.length_m);
+        assert!(c > 5.0, "{c}");
+        let (iso, after) = (
+            ForceBased::prepare(&m, s),
+            ForceBased::prepare_after(&m, s, &inf),
+        );
+        let mu = m.braid.friction_static;
+        for (motion, factor) in [
+            (Motion::Frictionless, 1.0),
+            (Motion::Contracting, 1.0 + mu),
+            (Motion::Stretching, 1.0 - mu),
+        ] {
+            let drop = iso.force(150e3, motion) - after.force(150e3, motion);
+            assert_relative_eq!(drop, c * factor, max_relative = 1e-9);
+        }
+        // Held where it was inflated (an isometric test), nothing changes.
+        let at_rest = ForceBased::prepare_after(&m, rest, &inf).force(150e3, Motion::Contracting);
+        assert_eq!(
+            at_rest,
+            ForceBased::prepare(&m, rest).force(150e3, Motion::Contracting)
         );
     }
 }

@@ -45,7 +45,8 @@ pub const THETA_O: f64 = 20.0 * PI / 180.0;
 /// σ = Σ c_k ε^k (coefficients in kPa, ascending powers), as the thesis fitted it (5-1), floored at
 /// zero. Beyond the fitted range the tangent at `fit_max_strain` is continued: the polynomial's
 /// ε⁶ term makes it meaningless past the test (MODEL_NOTES). A compressed bladder (ε ≤ 0) buckles
-/// and carries no stress.
+/// and carries no stress in this law; a bladder compressed while the gas holds it against the
+/// braid cannot buckle away, and [`Inflation`](super::bladder::Inflation) gives its load.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StressLaw {
@@ -90,6 +91,35 @@ impl StressLaw {
             v + d * (strain - em)
         };
         kpa.max(0.0) * 1e3
+    }
+
+    /// The shear modulus μ of the incompressible neo-Hookean rubber closest to this law, Pa: the
+    /// least-squares fit of the neo-Hookean uniaxial engineering stress μ (λ − 1/λ²), λ = 1 + ε
+    /// (Treloar 1975; Ogden 1984, 4.3), to [`StressLaw::stress_pa`] over the tested range
+    /// 0 ≤ ε ≤ `fit_max_strain`, μ = ∫ b σ dε / ∫ b² dε with b = λ − 1/λ² (composite Simpson, 128
+    /// intervals). For the thesis butyl (5-1) it is 392.4 kPa (initial Young's modulus 3μ =
+    /// 1.18 MPa). [`Inflation`](super::bladder::Inflation) uses it for the bladder's compression,
+    /// which the tensile test of Fig. 5-1 does not cover; it scales with the law, so a calibrated
+    /// `bladder_stiffness` scales it too.
+    pub fn neo_hookean_modulus_pa(&self) -> f64 {
+        const N: usize = 128;
+        let h = self.fit_max_strain / N as f64;
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in 0..=N {
+            let e = i as f64 * h;
+            let w = if i == 0 || i == N {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            let l = 1.0 + e;
+            let b = l - 1.0 / (l * l);
+            num += w * b * self.stress_pa(e);
+            den += w * b * b;
+        }
+        if den > 0.0 { num / den } else { 0.0 }
     }
 }
 

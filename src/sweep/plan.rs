@@ -147,6 +147,8 @@ pub struct Plan<'a> {
     families: Vec<Option<Family>>,
     /// The angles every cell evaluates, with their functions.
     pub(crate) angles: Angles,
+    /// The family's bladder modulus for [`Inflation`](crate::model::bladder::Inflation), Pa.
+    pub(crate) bladder_modulus_pa: f64,
     /// How long building the plan took, s (a run's `elapsed_s` counts it with the sweep).
     pub build_seconds: f64,
 }
@@ -212,6 +214,7 @@ impl<'a> Plan<'a> {
             build_seconds: t0.elapsed().as_secs_f64(),
             spec,
             angles,
+            bladder_modulus_pa: spec.family.bladder_modulus_pa(),
             root_p: g.pressure_pa.iter().map(|p| p.max(0.0).sqrt()).collect(),
             pressure_misses,
             pressure_relative,

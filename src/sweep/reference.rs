@@ -13,6 +13,7 @@
 use super::candidate::Candidate;
 use super::eval::{base, finish, free_air};
 use super::{Shard, SweepState};
+use crate::model::bladder::Inflation;
 use crate::model::force::{ForceBased, Motion, Prepared};
 use crate::model::geometry::{self, Shape};
 use crate::model::stiffness::stiffness_full;
@@ -36,12 +37,13 @@ fn concentric_shapes(spec: &DesignSpec, m: &Muscle) -> Result<Stroke, ModelError
             let rest = geometry::frustum_shape(m, r)?;
             let mid = geometry::frustum_shape(m, f)?;
             let end = geometry::frustum_shape(m, e)?;
+            let inflation = Inflation::new(m, rest.length_m);
             Ok(Stroke {
                 rest,
                 end,
-                judged: ForceBased::prepare(m, mid),
+                judged: ForceBased::prepare_after(m, mid, &inflation),
                 at_rest: ForceBased::prepare(m, rest),
-                at_end: ForceBased::prepare(m, end),
+                at_end: ForceBased::prepare_after(m, end, &inflation),
                 stroke_m: rest.length_m - end.length_m,
             })
         }
@@ -57,7 +59,7 @@ fn concentric_shapes(spec: &DesignSpec, m: &Muscle) -> Result<Stroke, ModelError
                 geometry::frustum_angle_at_length_within(m, target, range)?
             };
             let end = geometry::frustum_shape(m, end_angle)?;
-            let at_end = ForceBased::prepare(m, end);
+            let at_end = ForceBased::prepare_after(m, end, &Inflation::new(m, rest.length_m));
             Ok(Stroke {
                 rest,
                 end,

@@ -12,6 +12,9 @@
 //! what regression calls *pure error*: no such model can remove it, however good its physics.
 //! Likewise a hanging mass m at a supply pressure P stops every prototype of one braid, fixture
 //! and bladder at one state c_eq, whatever its n, so their contractions L_0 − c_eq L_y are tied.
+//! (The force-based model's bladder compression depends on the state it was inflated at, L_0 / L_y,
+//! too ([`Inflation`](crate::model::bladder::Inflation)); for a bladder the braid stretches round
+//! it is nil, for a folded one the concentric floor binds only models of the state.)
 //!
 //! Knowing that floor tells a designer, before any model is blamed, how much of a validation
 //! error is in the data. On the thesis tables it is large: `bpm validate --floor`.

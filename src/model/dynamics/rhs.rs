@@ -15,7 +15,9 @@
 //!   dV/dt, gas entering at T_in = T_s and leaving at T_out = T_gas (a reversed flow swaps
 //!   them); dP/dt = 0 while the open valve is held (`hold.rs`).
 //! - Motion (7-2, 7-3): m dv/dt = F_0 − m g − f while sliding, dv/dt = 0 while stuck, with F_0
-//!   the lossless part of the force-based model (hoop minus longitudinal term) at P − P_atm and
+//!   the lossless part of the force-based model (hoop minus longitudinal term, the longitudinal
+//!   term with the bladder compressed since the deflated length,
+//!   [`Inflation`](crate::model::bladder::Inflation)) at P − P_atm and
 //!   θ, and f the friction of [`friction`](crate::model::friction): μ_d tanh(K_f v) (7-20, 7-21)
 //!   or Coulomb μ_d sign(v) with the sign fixed for the slip phase. The static friction (μ_s) is
 //!   reported for the stick test of `run.rs`.
@@ -26,6 +28,7 @@
 //! in the other files, so this one can be read against the equations line by line, and a change
 //! of the physics is a change of this file alone.
 
+use crate::model::bladder::Inflation;
 use crate::model::force::ForceBased;
 use crate::model::geometry::{self, Shape};
 use crate::model::valve::{R_AIR, mass_flow};
@@ -127,6 +130,11 @@ pub(super) struct Model<'a> {
     pub(super) mu_ratio: f64,
     /// Direction of the slip that just started (+1 contracting), for the friction sign at v = 0.
     pub(super) direction: std::cell::Cell<f64>,
+    /// The bladder inflated at the deflated length of `cfg` ([`Inflation`]). A shortcut, named:
+    /// the reference stays there for the whole schedule, also after an exhaust, which is exact
+    /// while every exhaust lets the mass pull the muscle back to its deflated length (as in the
+    /// thesis's tests) and approximate for a partial exhaust followed by a new inflation.
+    pub(super) inflation: Inflation,
 }
 
 impl<'a> Model<'a> {
@@ -139,6 +147,7 @@ impl<'a> Model<'a> {
             weight,
             mass_kg: cfg.mass_kg,
             direction: std::cell::Cell::new(1.0),
+            inflation: Inflation::new(m, cfg.deflated_length_m),
             mu_ratio: if m.braid.friction_static > 0.0 {
                 m.braid.friction_dynamic / m.braid.friction_static
             } else {
@@ -181,7 +190,8 @@ impl<'a> Model<'a> {
         // Outside the valid range the step is rejected by non-finite derivatives.
         let shape = geometry::frustum_shape(self.m, y[S_THETA]).unwrap_or(NAN_SHAPE);
         let p = y[S_P];
-        let (hoop, long, fric) = ForceBased::prepare(self.m, shape).terms(p - ATMOSPHERE_PA);
+        let (hoop, long, fric) =
+            ForceBased::prepare_after(self.m, shape, &self.inflation).terms(p - ATMOSPHERE_PA);
         let t_s = self.cfg.temperature_k;
         let t_gas = p * shape.gas_volume_m3 / (y[S_M] * R_AIR);
         let v = if mode == Mode::Slip { y[S_V] } else { 0.0 };

@@ -7,6 +7,7 @@ use super::{
     short_of,
 };
 use crate::model::Muscle;
+use crate::model::bladder::Inflation;
 use crate::model::force::{ForceBased, Motion};
 use crate::model::geometry::{self, Angle, Frustum};
 use crate::sweep::candidate::{Candidate, Misses};
@@ -21,12 +22,14 @@ pub(super) fn thesis_stroke(plan: &Plan, m: &Muscle) -> Option<Stroke> {
     let [r, a, e] = &plan.angles.thesis;
     let (rest, mid, end) = (f.shape_at(r)?, f.shape_at(a)?, f.shape_at(e)?);
     let cos_end = f.end_angle().cos();
+    // Inflated at rest: the stroke compresses the bladder from there (`Inflation`).
+    let inflation = Inflation::with_modulus(m, rest.length_m, plan.bladder_modulus_pa);
     Some(Stroke {
         rest,
         end,
-        judged: ForceBased::prepare_at(m, mid, a, cos_end),
+        judged: ForceBased::prepare_at_after(m, mid, a, cos_end, &inflation),
         at_rest: ForceBased::prepare_at(m, rest, r, cos_end),
-        at_end: ForceBased::prepare_at(m, end, e, cos_end),
+        at_end: ForceBased::prepare_at_after(m, end, e, cos_end, &inflation),
         stroke_m: rest.length_m - end.length_m,
     })
 }
@@ -67,7 +70,8 @@ pub(super) fn full_stroke(
     };
     let end = f.shape(end_angle)?;
     let cos_end = f.end_angle().cos();
-    let at_end = ForceBased::prepare_at(m, end, &Angle::new(end_angle), cos_end);
+    let inflation = Inflation::with_modulus(m, rest.length_m, plan.bladder_modulus_pa);
+    let at_end = ForceBased::prepare_at_after(m, end, &Angle::new(end_angle), cos_end, &inflation);
     Some(Stroke {
         rest,
         end,
