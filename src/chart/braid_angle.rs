@@ -50,6 +50,10 @@ pub struct BraidAngleParams {
     pub band: Option<(f64, f64)>,
     /// A sealed muscle to draw too: charge pressure (Pa, at 35°) and polytropic index.
     pub sealed: Option<(f64, f64)>,
+    /// The braid angle (rad) at which the muscle of the force curves was inflated, a concentric
+    /// stroke's rest (its bladder compressed from there, `model::bladder::Inflation`); `None`:
+    /// inflated at each angle where it is held.
+    pub inflated_at: Option<f64>,
     /// Points to ring on the force panel: (angle rad, force N).
     pub force_marks: Vec<(f64, f64)>,
     /// Points to ring on the length panel: (angle rad, length m).
@@ -147,6 +151,7 @@ impl BraidAngleParams {
             references: Vec::new(),
             band: None,
             sealed: None,
+            inflated_at: None,
             force_marks: Vec::new(),
             length_marks: Vec::new(),
             note: String::new(),
@@ -156,6 +161,7 @@ impl BraidAngleParams {
     /// Concentric, thesis criterion: the 20°, 30° and 40° lines, the force ringed at 30°.
     fn thesis_criterion(&mut self, c: &Candidate) {
         self.references = thesis_references();
+        self.inflated_at = Some(THESIS_ANGLES.0);
         self.force_marks.push((THESIS_ANGLES.1, c.force_n));
         self.note = format!(
             "Thesis criterion: stroke from 20° to 40°, force at 30° ({} N at {} kPa, ringed).",
@@ -170,6 +176,7 @@ impl BraidAngleParams {
             rest_angle,
             format!("rest {}°", trim(rest_angle.to_degrees(), 1)),
         ));
+        self.inflated_at = Some(rest_angle);
         if let Some(t) = c.contracted_length_m.and_then(|l| angle_at(m, l)) {
             self.references
                 .push((t, format!("end of stroke {}°", trim(t.to_degrees(), 1))));
@@ -236,6 +243,7 @@ impl BraidAngleParams {
             references: thesis_references(),
             band: None,
             sealed: None,
+            inflated_at: Some(THESIS_ANGLES.0),
             force_marks: Vec::new(),
             length_marks: Vec::new(),
             note: format!(
@@ -286,10 +294,9 @@ impl BraidAngleParams {
     fn force_series(&self, m: &Muscle, ts: &[f64]) -> Vec<Series> {
         let mut force = Vec::new();
         for (i, &p) in self.pressures_pa.iter().enumerate() {
-            let pts = longest_run(
-                ts.iter()
-                    .map(|&t| force_at(m, t, p, self.motion).map(|f| (t.to_degrees(), f))),
-            );
+            let pts = longest_run(ts.iter().map(|&t| {
+                force_at(m, t, p, self.motion, self.inflated_at).map(|f| (t.to_degrees(), f))
+            }));
             force.push(Series {
                 label: format!("{} kPa", kpa(p)),
                 points: until_negative(pts, |q| q.1),

@@ -14,6 +14,7 @@ use super::{
     sealed_pressure, trim, turns, until_negative,
 };
 use crate::model::Muscle;
+use crate::model::bladder::Inflation;
 use crate::model::force::{ForceBased, Motion};
 use crate::model::geometry::{self, Shape};
 use crate::spec::{CHARGE_ANGLE, DesignSpec, Mode, MuscleFamily};
@@ -128,18 +129,25 @@ impl CandidateParams {
     fn pressure_series(&self, m: &Muscle, shapes: &[Option<Shape>], c: &Candidate) -> Vec<Series> {
         let mut series = Vec::new();
         let own = self.pressures_pa.len();
+        // A concentric candidate contracts from its rest length under pressure, its bladder
+        // compressed from there (`Inflation`); an isometric one is inflated where it is held.
+        let inflation = self
+            .sealed
+            .is_none()
+            .then(|| Inflation::new(m, c.rest_length_m));
+        let force = |s: Shape, p: f64| match &inflation {
+            Some(i) => ForceBased::prepare_after(m, s, i).force(p, self.motion),
+            None => ForceBased::prepare(m, s).force(p, self.motion),
+        };
         for (i, &p) in self.pressures_pa.iter().chain([&c.pressure_pa]).enumerate() {
             if i < own && (p - c.pressure_pa).abs() < 1e-6 * p {
                 continue;
             }
-            let pts = longest_run(shapes.iter().map(|s| {
-                s.map(|s| {
-                    (
-                        s.length_m * 100.0,
-                        ForceBased::prepare(m, s).force(p, self.motion),
-                    )
-                })
-            }));
+            let pts = longest_run(
+                shapes
+                    .iter()
+                    .map(|s| s.map(|s| (s.length_m * 100.0, force(s, p)))),
+            );
             series.push(Series {
                 label: if i == own {
                     OWN_PRESSURE.into()

@@ -189,6 +189,15 @@ impl ConcentricParams {
         left
     }
 
+    /// The braid angle the stroke starts from and the muscle is inflated at: 20° (thesis) or the
+    /// full-stroke criterion's rest angle, rad.
+    fn rest_angle(&self) -> f64 {
+        match self.criterion {
+            Criterion::Thesis => THESIS_ANGLES.0,
+            Criterion::FullStroke { rest_angle } => rest_angle,
+        }
+    }
+
     /// The force curves' muscle and judged angle at each D_o, shared by every pressure curve.
     fn judged_muscles(&self, ds: &[f64]) -> Vec<Option<(Muscle, f64)>> {
         // Force: at 30° (thesis) or at the end of the required stroke (full-stroke), an
@@ -216,7 +225,7 @@ impl ConcentricParams {
         for (i, &p) in self.pressures_pa.iter().enumerate() {
             let pts = longest_run(ds.iter().zip(&judged).map(|(&d, mt)| {
                 let (m, t) = mt.as_ref()?;
-                let f = force_at(m, *t, p, self.motion)?;
+                let f = force_at(m, *t, p, self.motion, Some(self.rest_angle()))?;
                 (f >= 0.0).then_some((f, d * 100.0))
             }));
             let best = self
@@ -426,7 +435,7 @@ fixture_ratio = { from = 1.0, to = 1.0, steps = 1 }
             let Ok(t) = geometry::frustum_angle_at_length(&m, l0 - p.stroke_m) else {
                 continue;
             };
-            let f = force_at(&m, t, p.stroke_pressure_pa, p.motion).unwrap();
+            let f = force_at(&m, t, p.stroke_pressure_pa, p.motion, Some(rest_angle)).unwrap();
             assert_eq!(
                 usable >= p.stroke_m,
                 f >= p.force_n,

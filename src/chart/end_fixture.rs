@@ -103,7 +103,14 @@ impl EndFixtureParams {
     pub fn force(&self, ratio: f64, p_pa: f64) -> Option<f64> {
         let d = self.d_o_m * d40_over_d_o() / ratio;
         let m = self.family.build(self.turns, self.d_o_m, d).ok()?;
-        force_at(&m, THESIS_ANGLES.2, p_pa, self.motion)
+        // Inflated at 20°, contracted to 40° under pressure (thesis criterion).
+        force_at(
+            &m,
+            THESIS_ANGLES.2,
+            p_pa,
+            self.motion,
+            Some(THESIS_ANGLES.0),
+        )
     }
 
     /// The stroke L(20°) − L(40°) for D_40°/d = `ratio`, m.

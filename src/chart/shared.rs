@@ -6,6 +6,7 @@
 //! `candidate.rs`, …) shares, kept apart from the drawing machinery so a kind's data can be read
 //! without the plotters code. `mod.rs` re-exports it, so the kind files reach it as `super::…`.
 
+use crate::model::bladder::Inflation;
 use crate::model::force::{ForceBased, Motion};
 use crate::model::geometry::{self, Shape};
 use crate::model::{ATMOSPHERE_PA, Muscle};
@@ -96,10 +97,25 @@ pub(crate) fn nearest(values: &[f64], target: f64) -> f64 {
         .unwrap_or(target)
 }
 
-/// Force-based force at braid angle `theta`, N (None where the geometry cannot take the angle).
-pub(crate) fn force_at(m: &Muscle, theta: f64, p_pa: f64, motion: Motion) -> Option<f64> {
+/// Force-based force at braid angle `theta`, N (None where the geometry cannot take the angle),
+/// of a muscle inflated at braid angle `inflated_at` (rad; a concentric stroke's rest, so its
+/// bladder is compressed from there: [`Inflation`]) or, with `None`, where it is held.
+pub(crate) fn force_at(
+    m: &Muscle,
+    theta: f64,
+    p_pa: f64,
+    motion: Motion,
+    inflated_at: Option<f64>,
+) -> Option<f64> {
     let s = geometry::frustum_shape(m, theta).ok()?;
-    let f = ForceBased::prepare(m, s).force(p_pa, motion);
+    let prepared = match inflated_at {
+        Some(rest) => {
+            let inflation = Inflation::new(m, geometry::frustum_shape(m, rest).ok()?.length_m);
+            ForceBased::prepare_after(m, s, &inflation)
+        }
+        None => ForceBased::prepare(m, s),
+    };
+    let f = prepared.force(p_pa, motion);
     f.is_finite().then_some(f)
 }
 

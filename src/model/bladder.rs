@@ -40,6 +40,15 @@
 //! (5-1)); nothing is fitted to the contraction tables. The tension side stays (5-1) against L_b,
 //! as before: the coupled membrane in tension (a hoop-stretched bladder held at its length pulls
 //! the fixtures together) was tried and made the isometric error worse (README, issue 10).
+//!
+//! Carried wherever a muscle moves under pressure after it was inflated: the hanging-mass
+//! equilibrium and the usable stroke ([`equilibrium`](super::equilibrium)), a design's concentric
+//! stroke (the sweep and its charts, inflated at rest), and the simulation on valves (the
+//! deflated length as the reference for the whole schedule). Shortcuts, named: an isometric
+//! design's sealed muscle is charged at 35° and then moved to its operating lengths, but is
+//! evaluated as inflated at each of them, so a folded bladder's compression when operated
+//! shorter than the charge length is left out (nil for a bladder stretched round at 35°, as the
+//! default family's B = D_o is); the maps of `bpm export` are isometric and do not carry it.
 
 use super::Muscle;
 
