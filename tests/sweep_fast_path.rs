@@ -440,3 +440,70 @@ fn a_folded_bladder_is_compressed_alike_in_both_evaluations() {
     assert!(fast.feasible > 0, "full stroke: nothing feasible");
     assert_close_states(&fast, &direct, "folded bladder, full stroke");
 }
+
+/// The folded bladder of an isometric design, charged at 35° and moved sealed to operating
+/// angles beyond it, is compressed from the charge length in both evaluations alike, and a kept
+/// candidate's force is below the force of the same muscle inflated where it is held.
+#[test]
+fn a_sealed_folded_bladder_is_compressed_alike_in_both_evaluations() {
+    use bpm_design::model::bladder::Inflation;
+    use bpm_design::model::force::ForceBased;
+    use bpm_design::model::{Muscle, geometry};
+    let dir = common::TempDir::new("folded-sealed");
+    let template = Muscle::doumit_pet(3.0, 0.009, 0.013, 0.020).unwrap();
+    let file = dir.0.join("d09.toml");
+    std::fs::write(
+        &file,
+        bpm_design::muscle_file::to_toml(&template, "n3_D0.9_E1.3_B2.0"),
+    )
+    .unwrap();
+    let text = spec_file("specs/thesis-isometric.toml")
+        .replace(
+            "muscle = \"doumit-pet\"",
+            &format!("muscle = {:?}", file.to_str().unwrap()),
+        )
+        .replace("force = \"425 N\"", "force = \"20 N\"")
+        .replace("stiffness = \"17 kN/m\"", "stiffness = \"3 kN/m\"")
+        .replace(
+            "stiffness_tolerance = \"10 %\"",
+            "stiffness_tolerance = \"90 %\"",
+        );
+    let text = with(
+        &text,
+        "operating_angle",
+        "operating_angle = { from = \"36 deg\", to = \"44 deg\", steps = 9 }",
+    );
+    let text = with(
+        &text,
+        "pressure",
+        "pressure = [\"100 kPa\", \"150 kPa\", \"200 kPa\"]",
+    );
+    let text = with(&text, "n", "n = 3");
+    assert_bit_identical(&text, "folded bladder, sealed");
+    let s = parse(&text);
+    let fast = sweep::run(&s, Shard::ALL, &|_| {});
+    let c = fast
+        .top
+        .items
+        .first()
+        .or(fast.misses.items.first())
+        .expect("a candidate");
+    let m = s
+        .family
+        .build(c.turns, c.d_o_m, c.fixture_ratio * c.d_o_m)
+        .unwrap();
+    let charge = geometry::frustum_shape(&m, 35f64.to_radians()).unwrap();
+    let l = c.operating_length_m.unwrap();
+    let op =
+        geometry::frustum_shape(&m, geometry::frustum_angle_at_length(&m, l).unwrap()).unwrap();
+    let p = c.operating_pressure_pa.unwrap();
+    let after = ForceBased::prepare_after(&m, op, &Inflation::new(&m, charge.length_m));
+    let f = after.force(p, s.force_motion);
+    let held = ForceBased::prepare(&m, op).force(p, s.force_motion);
+    assert!(
+        (f - c.force_n).abs() <= 1e-6 * c.force_n.abs(),
+        "{f} vs {}",
+        c.force_n
+    );
+    assert!(held - c.force_n > 0.1, "{} vs {held}", c.force_n);
+}

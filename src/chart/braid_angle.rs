@@ -17,6 +17,7 @@ use super::{
     trim, turns, until_negative, with_value,
 };
 use crate::model::Muscle;
+use crate::model::bladder::Inflation;
 use crate::model::force::{ForceBased, Motion};
 use crate::model::geometry;
 use crate::spec::{CHARGE_ANGLE, Criterion, DesignSpec, Mode, MuscleFamily, THESIS_ANGLES};
@@ -310,12 +311,13 @@ impl BraidAngleParams {
     fn sealed_series(&self, m: &Muscle, ts: &[f64], f_top: f64) -> Option<Series> {
         let (pc, n_g) = self.sealed?;
         let charge = geometry::frustum_shape(m, CHARGE_ANGLE).ok()?;
+        let inflation = Inflation::new(m, charge.length_m);
         let pts = longest_run(ts.iter().map(|&t| {
             let s = geometry::frustum_shape(m, t).ok()?;
             let p = sealed_pressure(&charge, &s, pc, n_g);
             Some((
                 t.to_degrees(),
-                ForceBased::prepare(m, s).force(p, self.motion),
+                ForceBased::prepare_after(m, s, &inflation).force(p, self.motion),
             ))
         }));
         Some(Series {

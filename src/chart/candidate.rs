@@ -171,12 +171,13 @@ impl CandidateParams {
         f_top: f64,
     ) -> Result<Series, ChartError> {
         let charge = geometry::frustum_shape(m, CHARGE_ANGLE)?;
+        let inflation = Inflation::new(m, charge.length_m);
         let pts = longest_run(shapes.iter().map(|s| {
             s.map(|s| {
                 let p = sealed_pressure(&charge, &s, c.pressure_pa, n_g);
                 (
                     s.length_m * 100.0,
-                    ForceBased::prepare(m, s).force(p, self.motion),
+                    ForceBased::prepare_after(m, s, &inflation).force(p, self.motion),
                 )
             })
         }));

@@ -17,9 +17,10 @@ use super::{
     sealed_pressure, trim, turns,
 };
 use crate::model::GaugePressure;
+use crate::model::bladder::Inflation;
 use crate::model::force::{ForceBased, Motion};
 use crate::model::geometry;
-use crate::model::stiffness::stiffness_full;
+use crate::model::stiffness::stiffness_full_after;
 use crate::spec::{CHARGE_ANGLE, DesignSpec, Mode, MuscleFamily};
 use crate::sweep::{Candidate, SweepState};
 use std::ops::Range;
@@ -191,14 +192,23 @@ impl IsometricParams {
             .build(self.turns, d, self.fixture_ratio * d)
             .ok()?;
         let charge = geometry::frustum_shape(&m, CHARGE_ANGLE).ok()?;
+        // Moved sealed from the charge: the bladder compressed from there, as the sweep has it.
+        let inflation = Inflation::new(&m, charge.length_m);
         Some(
             linspace(a_lo, a_hi, SAMPLES)
                 .map(|t| {
                     let s = geometry::frustum_shape(&m, t).ok()?;
                     let p = sealed_pressure(&charge, &s, self.charge_pa, n_g);
-                    let f = ForceBased::prepare(&m, s).force(p, self.motion);
-                    let k =
-                        stiffness_full(&m, t, GaugePressure(p), n_g, Motion::Stretching).ok()?;
+                    let f = ForceBased::prepare_after(&m, s, &inflation).force(p, self.motion);
+                    let k = stiffness_full_after(
+                        &m,
+                        t,
+                        GaugePressure(p),
+                        n_g,
+                        Motion::Stretching,
+                        &inflation,
+                    )
+                    .ok()?;
                     Some((s.length_m * 100.0, f, k / 1e3))
                 })
                 .collect(),

@@ -43,12 +43,12 @@
 //!
 //! Carried wherever a muscle moves under pressure after it was inflated: the hanging-mass
 //! equilibrium and the usable stroke ([`equilibrium`](super::equilibrium)), a design's concentric
-//! stroke (the sweep and its charts, inflated at rest), and the simulation on valves (the
-//! deflated length as the reference for the whole schedule). Shortcuts, named: an isometric
-//! design's sealed muscle is charged at 35° and then moved to its operating lengths, but is
-//! evaluated as inflated at each of them, so a folded bladder's compression when operated
-//! shorter than the charge length is left out (nil for a bladder stretched round at 35°, as the
-//! default family's B = D_o is); the maps of `bpm export` are isometric and do not carry it.
+//! stroke (the sweep and its charts, inflated at rest), an isometric design's sealed muscle
+//! (charged at 35°, then moved to its operating length: force and stiffness, sweep and charts),
+//! and the simulation on valves. Shortcuts, named: the simulation keeps the deflated length as
+//! the reference for the whole schedule (exact while every exhaust lets the mass pull the muscle
+//! back there); the maps of `bpm export` and the force and stiffness at a state (`bpm predict`,
+//! the Python `Muscle.force`, `stiffness`) are of a muscle inflated where it is held.
 
 use super::Muscle;
 

@@ -18,6 +18,7 @@
 //! force are central differences, which the tests check against a finite difference of the force
 //! along the constant-mass path.
 
+use super::bladder::Inflation;
 use super::force::{ForceBased, Motion, Prepared};
 use super::geometry::{self, Shape, cylindrical_length_m};
 use super::{GaugePressure, ModelError, Muscle, check_pressure, in_range};
@@ -89,10 +90,37 @@ pub fn stiffness_full_within(
     motion: Motion,
     range: (f64, f64),
 ) -> Result<f64, ModelError> {
+    stiffness_at(m, theta, p, n_g, motion, range, None)
+}
+
+/// [`stiffness_full`] of a sealed muscle that was inflated as `inflation` says and then moved
+/// to `theta` under pressure (an isometric design's muscle, charged at 35°): its bladder's
+/// compression ([`Inflation`]) is in the force and so in dF/dL. N/m.
+pub fn stiffness_full_after(
+    m: &Muscle,
+    theta: f64,
+    p: GaugePressure,
+    n_g: f64,
+    motion: Motion,
+    inflation: &Inflation,
+) -> Result<f64, ModelError> {
+    let range = geometry::frustum_angle_range(m)?;
+    stiffness_at(m, theta, p, n_g, motion, range, Some(inflation))
+}
+
+fn stiffness_at(
+    m: &Muscle,
+    theta: f64,
+    p: GaugePressure,
+    n_g: f64,
+    motion: Motion,
+    range: (f64, f64),
+    inflation: Option<&Inflation>,
+) -> Result<f64, ModelError> {
     let p_g = check_pressure(p)?;
     in_range("n_g", n_g, 1.0, 1.4)?;
     let shape = geometry::frustum_shape(m, theta)?;
-    let st = Stencil::new(m, shape, stencil_step(theta, range))?;
+    let st = Stencil::new_after(m, shape, stencil_step(theta, range), inflation)?;
     Ok(st.stiffness(p_g, n_g, motion))
 }
 
@@ -124,16 +152,25 @@ impl Stencil {
     /// The stencil of muscle `m` at `shape` (its angle θ) with step `h` (rad); an error if θ ± h
     /// is outside the reachable range.
     pub fn new(m: &Muscle, shape: Shape, h: f64) -> Result<Stencil, ModelError> {
+        Self::new_after(m, shape, h, None)
+    }
+
+    /// [`Stencil::new`] of a muscle inflated as `inflation` says ([`ForceBased::prepare_after`]),
+    /// or where it is held with `None`.
+    pub fn new_after(
+        m: &Muscle,
+        shape: Shape,
+        h: f64,
+        inflation: Option<&Inflation>,
+    ) -> Result<Stencil, ModelError> {
         let theta = shape.theta;
-        let plus = ForceBased::prepare(m, geometry::frustum_shape(m, theta + h)?);
-        let minus = ForceBased::prepare(m, geometry::frustum_shape(m, theta - h)?);
-        Ok(Stencil::from_parts(
-            ForceBased::prepare(m, shape),
-            plus,
-            minus,
-            h,
-            &shape,
-        ))
+        let prepare = |s: Shape| match inflation {
+            Some(i) => ForceBased::prepare_after(m, s, i),
+            None => ForceBased::prepare(m, s),
+        };
+        let plus = prepare(geometry::frustum_shape(m, theta + h)?);
+        let minus = prepare(geometry::frustum_shape(m, theta - h)?);
+        Ok(Stencil::from_parts(prepare(shape), plus, minus, h, &shape))
     }
 
     /// A stencil from the prepared model at θ (`center`, of `shape`), θ + h and θ − h.

@@ -16,7 +16,7 @@ use super::{Shard, SweepState};
 use crate::model::bladder::Inflation;
 use crate::model::force::{ForceBased, Motion, Prepared};
 use crate::model::geometry::{self, Shape};
-use crate::model::stiffness::stiffness_full;
+use crate::model::stiffness::stiffness_full_after;
 use crate::model::{ATMOSPHERE_PA, GaugePressure, ModelError, Muscle};
 use crate::spec::{CHARGE_ANGLE, Criterion, DesignSpec, Mode, Physics, THESIS_ANGLES};
 
@@ -121,8 +121,18 @@ fn eval_isometric(
     isometric_cell(spec, m, cell, sink, |charge, s, p_c| {
         let p_abs = (p_c + ATMOSPHERE_PA) * (charge.gas_volume_m3 / s.gas_volume_m3).powf(n_g);
         let p = (p_abs - ATMOSPHERE_PA).max(0.0);
-        let f = ForceBased::prepare(m, *s).force(p, spec.force_motion);
-        let k = stiffness_full(m, s.theta, GaugePressure(p), n_g, Motion::Stretching)?;
+        // Charged at 35° and moved to the operating length sealed: the bladder compressed from
+        // the charge length (`Inflation`).
+        let inflation = Inflation::new(m, charge.length_m);
+        let f = ForceBased::prepare_after(m, *s, &inflation).force(p, spec.force_motion);
+        let k = stiffness_full_after(
+            m,
+            s.theta,
+            GaugePressure(p),
+            n_g,
+            Motion::Stretching,
+            &inflation,
+        )?;
         Ok((p, f, k))
     })
 }

@@ -3,6 +3,7 @@
 //! is nearest the requirement (6.2). See [`eval`](super) for the criterion.
 
 use super::{Judged, base, finish, free_air, misses_of, shortfall_of};
+use crate::model::bladder::Inflation;
 use crate::model::force::{ForceBased, Motion};
 use crate::model::geometry::{Frustum, Shape};
 use crate::model::stiffness::{Stencil, stencil_step};
@@ -76,6 +77,9 @@ fn operating_points(
     let t_f = m.braid.thickness_m;
     let range = (fam.lo, fam.hi);
     let cos_end = f.end_angle().cos();
+    // Charged at 35° and moved to each operating length sealed: the bladder is compressed from
+    // the charge length (`Inflation`), in the force and its stencil alike.
+    let inflation = Inflation::with_modulus(m, charge.length_m, plan.bladder_modulus_pa);
     let mut ops = Vec::with_capacity(spec.grid.operating_angle.len());
     for (&t, [a, ap, am]) in spec.grid.operating_angle.iter().zip(&plan.angles.operating) {
         // Far enough inside the range that the cell's own range gives the same step.
@@ -90,7 +94,7 @@ fn operating_points(
         let (Some(s), Some(sp), Some(sm)) = (f.shape_at(a), f.shape_at(ap), f.shape_at(am)) else {
             return None;
         };
-        let prepare = |s, a| ForceBased::prepare_at(m, s, a, cos_end);
+        let prepare = |s, a| ForceBased::prepare_at_after(m, s, a, cos_end, &inflation);
         let stencil = Stencil::from_parts(prepare(s, a), prepare(sp, ap), prepare(sm, am), h, &s);
         let compression = (charge.gas_volume_m3 / s.gas_volume_m3).powf(n_g);
         ops.push(Operating {

@@ -16,17 +16,19 @@
 //!   agrees with Brent's to its 10⁻¹³ rad tolerance.
 //! - Isometric (6.2): charged at 35° to the swept pressure and sealed; at each operating angle the
 //!   gas follows P_abs V^n_g = const, and the force and the stiffness (dF/dL at constant mass,
-//!   along an eccentric stretch, 5-32…5-45) are evaluated there. The operating length whose
+//!   along an eccentric stretch, 5-32…5-45) are evaluated there, the bladder compressed from the
+//!   charge length where the muscle was moved shorter ([`Inflation`]). The operating length whose
 //!   stiffness is nearest the requirement among those that meet everything is reported. Each
 //!   operating angle's geometry, (V_c/V)^n_g and central-difference [`Stencil`] are computed once
-//!   per cell and evaluated at every charge pressure: the same numbers as [`stiffness_full`], which
+//!   per cell and evaluated at every charge pressure: the same numbers as [`stiffness_full_after`], which
 //!   builds them (and scans the range) at every call.
 //!
 //! Cells the fast path does not cover go to the direct evaluation of [`reference`](mod@reference), which also
 //! serves as the tests' oracle: a geometry error (its message is reproduced there), an angle
 //! within [`EDGE_MARGIN`] of the family's range, a family whose range was not found.
 //!
-//! [`stiffness_full`]: crate::model::stiffness::stiffness_full
+//! [`stiffness_full_after`]: crate::model::stiffness::stiffness_full_after
+//! [`Inflation`]: crate::model::bladder::Inflation
 //! [`RankKey`]: super::rank::RankKey
 //! [`MissKey`]: super::rank::MissKey
 //! [`EDGE_MARGIN`]: super::plan::EDGE_MARGIN
