@@ -266,3 +266,39 @@ fn floor_table_matches_bpm_validate_floor() {
         assert!(text.contains(&phrase), "README lacks \"{phrase}\"");
     }
 }
+
+/// The leave-one-prototype-out summary line and the D0.9 biases of the cross-validation table.
+#[test]
+fn cross_validation_figures_match_bpm_validate() {
+    let out = bpm()
+        .args(["validate", "--cv", "prototype", "--format", "json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let cv = &v["cross_validation"];
+    let f = |s: &Value, k: &str| s[k].as_f64().unwrap();
+    let line = format!(
+        "Held out, all rows: isometric MAPE {:.1} % (default {:.1} %), contraction MAE {:.2} cm ({:.2} cm).",
+        f(&cv["held_out"], "isometric_mape_pct"),
+        f(&cv["default"], "isometric_mape_pct"),
+        f(&cv["held_out"], "concentric_mae_cm"),
+        f(&cv["default"], "concentric_mae_cm"),
+    );
+    let text = readme();
+    assert!(text.contains(&line), "README lacks\n{line}");
+    let signed = |b: f64| format!("{b:+.2}").replace('-', "−");
+    for fold in cv["folds"].as_array().unwrap() {
+        let key = fold["prototype"].as_str().unwrap();
+        if !key.contains("D0.9_E1.3") || fold["held_out"]["isometric_rows"].as_u64() != Some(0) {
+            continue;
+        }
+        let short = key.split('_').take(2).collect::<Vec<_>>().join("_");
+        let cell = format!(
+            "{short} {} ({})",
+            signed(f(&fold["held_out"], "contraction_bias_cm")),
+            signed(f(&fold["default"], "contraction_bias_cm"))
+        );
+        assert!(text.contains(&cell), "README lacks\n{cell}");
+    }
+}
