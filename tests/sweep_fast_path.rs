@@ -393,6 +393,22 @@ fn a_familys_range_is_every_cells_own() {
     assert!(checked > 1000, "{checked} cells checked");
 }
 
+/// The spec at `path` with its muscle replaced by a file of the n3_D0.9_E1.3_B2.0 prototype,
+/// whose 2.0 cm bladder is wider than its 0.9 cm braid (folded at every state), written into a
+/// temporary folder (kept alive by the returned guard).
+fn with_folded_muscle(path: &str, tag: &str) -> (common::TempDir, String) {
+    let dir = common::TempDir::new(tag);
+    let template = bpm_design::model::Muscle::doumit_pet(3.0, 0.009, 0.013, 0.020).unwrap();
+    let file = dir.0.join("d09.toml");
+    let toml = bpm_design::muscle_file::to_toml(&template, "n3_D0.9_E1.3_B2.0");
+    std::fs::write(&file, toml).unwrap();
+    let text = spec_file(path).replace(
+        "muscle = \"doumit-pet\"",
+        &format!("muscle = {:?}", file.to_str().unwrap()),
+    );
+    (dir, text)
+}
+
 /// A family whose bladder is wider than its braid (the thesis's 2.0 cm bladder in the 0.9 cm
 /// braid, B = 2.2 D_o) is compressed over the stroke (`model::bladder::Inflation`): the fast path
 /// carries that compression as the direct evaluation does, bit for bit with the thesis criterion
@@ -402,20 +418,9 @@ fn a_familys_range_is_every_cells_own() {
 fn a_folded_bladder_is_compressed_alike_in_both_evaluations() {
     use bpm_design::model::bladder::Inflation;
     use bpm_design::model::force::ForceBased;
-    use bpm_design::model::{Muscle, geometry};
-    let dir = common::TempDir::new("folded-family");
-    let template = Muscle::doumit_pet(3.0, 0.009, 0.013, 0.020).unwrap();
-    let file = dir.0.join("d09.toml");
-    std::fs::write(
-        &file,
-        bpm_design::muscle_file::to_toml(&template, "n3_D0.9_E1.3_B2.0"),
-    )
-    .unwrap();
-    let thesis = spec_file("specs/thesis-concentric.toml")
-        .replace(
-            "muscle = \"doumit-pet\"",
-            &format!("muscle = {:?}", file.to_str().unwrap()),
-        )
+    use bpm_design::model::geometry;
+    let (_dir, thesis) = with_folded_muscle("specs/thesis-concentric.toml", "folded-family");
+    let thesis = thesis
         .replace("force = \"225 N\"", "force = \"40 N\"")
         .replace("stroke = \"7 cm\"", "stroke = \"3 cm\"");
     assert_bit_identical(&thesis, "folded bladder, thesis criterion");
@@ -448,20 +453,9 @@ fn a_folded_bladder_is_compressed_alike_in_both_evaluations() {
 fn a_sealed_folded_bladder_is_compressed_alike_in_both_evaluations() {
     use bpm_design::model::bladder::Inflation;
     use bpm_design::model::force::ForceBased;
-    use bpm_design::model::{Muscle, geometry};
-    let dir = common::TempDir::new("folded-sealed");
-    let template = Muscle::doumit_pet(3.0, 0.009, 0.013, 0.020).unwrap();
-    let file = dir.0.join("d09.toml");
-    std::fs::write(
-        &file,
-        bpm_design::muscle_file::to_toml(&template, "n3_D0.9_E1.3_B2.0"),
-    )
-    .unwrap();
-    let text = spec_file("specs/thesis-isometric.toml")
-        .replace(
-            "muscle = \"doumit-pet\"",
-            &format!("muscle = {:?}", file.to_str().unwrap()),
-        )
+    use bpm_design::model::geometry;
+    let (_dir, text) = with_folded_muscle("specs/thesis-isometric.toml", "folded-sealed");
+    let text = text
         .replace("force = \"425 N\"", "force = \"20 N\"")
         .replace("stiffness = \"17 kN/m\"", "stiffness = \"3 kN/m\"")
         .replace(
