@@ -38,8 +38,9 @@
 //! neo-Hookean compression. μ is the least-squares neo-Hookean modulus of the bladder's own law
 //! ([`StressLaw::neo_hookean_modulus_pa`](super::StressLaw::neo_hookean_modulus_pa), 392.4 kPa for
 //! (5-1)); nothing is fitted to the contraction tables. The tension side stays (5-1) against L_b,
-//! as before: the coupled membrane in tension (a hoop-stretched bladder held at its length pulls
-//! the fixtures together) was tried and made the isometric error worse (README, issue 10).
+//! as before: the coupled membrane in tension as well (a hoop-stretched bladder held at its
+//! length pulls the fixtures together) was tried in an earlier stop (issue 10's variant A) and
+//! took the isometric MAPE from 11.1 % to 16.2 %.
 //!
 //! Carried wherever a muscle moves under pressure after it was inflated: the hanging-mass
 //! equilibrium and the usable stroke ([`equilibrium`](super::equilibrium)), a design's concentric
