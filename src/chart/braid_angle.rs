@@ -12,15 +12,16 @@
 //! D_o = 1.91 cm prototype (Fig. 6-3), both with n = 3.
 
 use super::{
-    Band, Chart, ChartError, ChartKind, Figure, Layout, LineKind, Panel, Series, chosen, clip_y,
-    cm, force_at, kpa, linspace, longest_run, nice_max, pick_values, rank_name, sealed_pressure,
+    Band, Chart, ChartError, ChartKind, Figure, Layout, LineKind, Panel, Sealed, Series, chosen,
+    clip_y, cm, force_at, kpa, linspace, longest_run, model_name, nice_max, pick_values, rank_name,
     trim, turns, until_negative, with_value,
 };
 use crate::model::Muscle;
-use crate::model::bladder::Inflation;
-use crate::model::force::{ForceBased, Motion};
+use crate::model::force::Motion;
 use crate::model::geometry;
-use crate::spec::{CHARGE_ANGLE, Criterion, DesignSpec, Mode, MuscleFamily, THESIS_ANGLES};
+use crate::spec::{
+    CHARGE_ANGLE, Criterion, DesignSpec, Mode, MuscleFamily, Physics, THESIS_ANGLES,
+};
 use crate::sweep::Candidate;
 use std::ops::Range;
 
@@ -43,6 +44,8 @@ pub struct BraidAngleParams {
     pub length_turns: Vec<f64>,
     /// Friction sign of the force.
     pub motion: Motion,
+    /// The physics the curves are drawn in: the spec's, as its candidates are judged.
+    pub physics: Physics,
     /// Braid angle range drawn, rad.
     pub angles: (f64, f64),
     /// Reference angles (rad) with their labels.
@@ -148,6 +151,7 @@ impl BraidAngleParams {
             pressures_pa: pressures,
             length_turns: ns,
             motion: spec.force_motion,
+            physics: spec.physics,
             angles: (15f64.to_radians(), 50f64.to_radians()),
             references: Vec::new(),
             band: None,
@@ -240,6 +244,7 @@ impl BraidAngleParams {
             pressures_pa: (0..5).map(|i| 100e3 + 50e3 * f64::from(i)).collect(),
             length_turns: (1..=6).map(f64::from).collect(),
             motion: spec.force_motion,
+            physics: spec.physics,
             angles: (15f64.to_radians(), 50f64.to_radians()),
             references: thesis_references(),
             band: None,
@@ -296,7 +301,8 @@ impl BraidAngleParams {
         let mut force = Vec::new();
         for (i, &p) in self.pressures_pa.iter().enumerate() {
             let pts = longest_run(ts.iter().map(|&t| {
-                force_at(m, t, p, self.motion, self.inflated_at).map(|f| (t.to_degrees(), f))
+                force_at(m, t, p, self.motion, self.inflated_at, self.physics)
+                    .map(|f| (t.to_degrees(), f))
             }));
             force.push(Series {
                 label: format!("{} kPa", kpa(p)),
@@ -310,15 +316,10 @@ impl BraidAngleParams {
     /// The sealed muscle's force (N) against the braid angle (°), clipped at `f_top`, if drawn.
     fn sealed_series(&self, m: &Muscle, ts: &[f64], f_top: f64) -> Option<Series> {
         let (pc, n_g) = self.sealed?;
-        let charge = geometry::frustum_shape(m, CHARGE_ANGLE).ok()?;
-        let inflation = Inflation::new(m, charge.length_m);
+        let sealed = Sealed::new(m, pc, n_g, self.motion, self.physics).ok()?;
         let pts = longest_run(ts.iter().map(|&t| {
             let s = geometry::frustum_shape(m, t).ok()?;
-            let p = sealed_pressure(&charge, &s, pc, n_g);
-            Some((
-                t.to_degrees(),
-                ForceBased::prepare_after(m, s, &inflation).force(p, self.motion),
-            ))
+            Some((t.to_degrees(), sealed.at(s).1))
         }));
         Some(Series {
             label: format!("sealed ({} kPa at 35°)", kpa(pc)),
@@ -421,7 +422,8 @@ impl BraidAngleParams {
     /// The subtitle: the model and this muscle, then the note.
     fn subtitle(&self) -> Vec<String> {
         let mut subtitle = vec![format!(
-            "Force-based model on the frustum geometry; left: {}, d/D_o = {}; right: length of braids with the same D_o and d/D_o for each n.",
+            "{} on the frustum geometry; left: {}, d/D_o = {}; right: length of braids with the same D_o and d/D_o for each n.",
+            model_name(self.physics),
             turns(self.turns),
             trim(self.fixture_ratio, 3)
         )];

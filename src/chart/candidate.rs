@@ -9,15 +9,15 @@
 //! operating length.
 
 use super::{
-    Band, Chart, ChartError, ChartKind, Figure, Layout, LineKind, Panel, Series, braid_angle,
-    clip_y, cm, kpa, linspace, longest_run, marked_candidates, nice_max, nice_range, rank_name,
-    sealed_pressure, trim, turns, until_negative,
+    Band, Chart, ChartError, ChartKind, Figure, Layout, LineKind, Panel, Sealed, Series,
+    braid_angle, clip_y, cm, force_of, kpa, linspace, longest_run, marked_candidates, model_name,
+    nice_max, nice_range, rank_name, trim, turns, until_negative,
 };
 use crate::model::Muscle;
 use crate::model::bladder::Inflation;
-use crate::model::force::{ForceBased, Motion};
+use crate::model::force::Motion;
 use crate::model::geometry::{self, Shape};
-use crate::spec::{CHARGE_ANGLE, DesignSpec, Mode, MuscleFamily};
+use crate::spec::{DesignSpec, Mode, MuscleFamily, Physics};
 use crate::sweep::{Candidate, SweepState};
 use std::ops::Range;
 
@@ -35,6 +35,8 @@ pub struct CandidateParams {
     pub pressures_pa: Vec<f64>,
     /// Friction sign.
     pub motion: Motion,
+    /// The physics the curves are drawn in: the spec's, as its candidates are judged.
+    pub physics: Physics,
     /// Required force, N.
     pub force_n: f64,
     /// Isometric: polytropic index and operating angles (low, high) of the sealed muscle.
@@ -86,6 +88,7 @@ impl CandidateParams {
             candidates: cands,
             pressures_pa: ps,
             motion: spec.force_motion,
+            physics: spec.physics,
             force_n: spec.mode.force_n(),
             sealed,
         })
@@ -135,10 +138,8 @@ impl CandidateParams {
             .sealed
             .is_none()
             .then(|| Inflation::new(m, c.rest_length_m));
-        let force = |s: Shape, p: f64| match &inflation {
-            Some(i) => ForceBased::prepare_after(m, s, i).force(p, self.motion),
-            None => ForceBased::prepare(m, s).force(p, self.motion),
-        };
+        let force =
+            |s: Shape, p: f64| force_of(m, s, p, self.motion, self.physics, inflation.as_ref());
         for (i, &p) in self.pressures_pa.iter().chain([&c.pressure_pa]).enumerate() {
             if i < own && (p - c.pressure_pa).abs() < 1e-6 * p {
                 continue;
@@ -170,17 +171,12 @@ impl CandidateParams {
         n_g: f64,
         f_top: f64,
     ) -> Result<Series, ChartError> {
-        let charge = geometry::frustum_shape(m, CHARGE_ANGLE)?;
-        let inflation = Inflation::new(m, charge.length_m);
-        let pts = longest_run(shapes.iter().map(|s| {
-            s.map(|s| {
-                let p = sealed_pressure(&charge, &s, c.pressure_pa, n_g);
-                (
-                    s.length_m * 100.0,
-                    ForceBased::prepare_after(m, s, &inflation).force(p, self.motion),
-                )
-            })
-        }));
+        let sealed = Sealed::new(m, c.pressure_pa, n_g, self.motion, self.physics)?;
+        let pts = longest_run(
+            shapes
+                .iter()
+                .map(|s| s.map(|s| (s.length_m * 100.0, sealed.at(s).1))),
+        );
         Ok(Series {
             label: "sealed (charged at 35°)".into(),
             // Its force shoots up as it is stretched: clipped at the top of the axis.
@@ -230,7 +226,8 @@ impl CandidateParams {
             Figure {
                 title: self.title.clone(),
                 subtitle: vec![format!(
-                    "Force-based model against length, one panel per ranked candidate; {what}; dashed: the required force."
+                    "{} against length, one panel per ranked candidate; {what}; dashed: the required force.",
+                    model_name(self.physics)
                 )],
                 layout: Layout::Grid(cols),
                 panels,

@@ -23,14 +23,14 @@
 
 use super::{
     Chart, ChartError, ChartKind, Figure, Layout, LineKind, Panel, Series, chosen, cm, force_at,
-    kpa, linspace, longest_run, marked_candidates, nearest, nice_max, pick_values, rank_name, trim,
-    turns, with_value,
+    kpa, linspace, longest_run, marked_candidates, model_name, nearest, nice_max, pick_values,
+    rank_name, trim, turns, with_value,
 };
 use crate::model::Muscle;
 use crate::model::equilibrium;
 use crate::model::force::Motion;
 use crate::model::geometry;
-use crate::spec::{Criterion, DesignSpec, Mode, MuscleFamily, THESIS_ANGLES};
+use crate::spec::{Criterion, DesignSpec, Mode, MuscleFamily, Physics, THESIS_ANGLES};
 use crate::sweep::{Candidate, SweepState};
 
 /// Everything the concentric chart is drawn from. Lengths m, pressures gauge Pa.
@@ -48,6 +48,8 @@ pub struct ConcentricParams {
     pub stroke_m: f64,
     /// Friction sign of the force.
     pub motion: Motion,
+    /// The physics the curves are drawn in: the spec's, as its candidates are judged.
+    pub physics: Physics,
     /// D_o range, m.
     pub d_o_m: (f64, f64),
     /// One stroke curve per n.
@@ -101,6 +103,7 @@ impl ConcentricParams {
             force_n,
             stroke_m,
             motion: spec.force_motion,
+            physics: spec.physics,
             d_o_m: (lo, hi),
             turns: ns,
             pressures_pa: ps,
@@ -225,7 +228,8 @@ impl ConcentricParams {
         for (i, &p) in self.pressures_pa.iter().enumerate() {
             let pts = longest_run(ds.iter().zip(&judged).map(|(&d, mt)| {
                 let (m, t) = mt.as_ref()?;
-                let f = force_at(m, *t, p, self.motion, Some(self.rest_angle()))?;
+                let rest = Some(self.rest_angle());
+                let f = force_at(m, *t, p, self.motion, rest, self.physics)?;
                 (f >= 0.0).then_some((f, d * 100.0))
             }));
             let best = self
@@ -350,7 +354,8 @@ impl ConcentricParams {
         };
         vec![
             format!(
-                "Force-based model, frustum ends, d/D_o = {}, {friction}; {criterion}.",
+                "{}, frustum ends, d/D_o = {}, {friction}; {criterion}.",
+                model_name(self.physics),
                 trim(self.fixture_ratio, 3)
             ),
             "Read across: a horizontal line at one D_o meets the stroke of each n on the left and the force at each pressure on the right.".into(),
@@ -435,7 +440,8 @@ fixture_ratio = { from = 1.0, to = 1.0, steps = 1 }
             let Ok(t) = geometry::frustum_angle_at_length(&m, l0 - p.stroke_m) else {
                 continue;
             };
-            let f = force_at(&m, t, p.stroke_pressure_pa, p.motion, Some(rest_angle)).unwrap();
+            let rest = Some(rest_angle);
+            let f = force_at(&m, t, p.stroke_pressure_pa, p.motion, rest, p.physics).unwrap();
             assert_eq!(
                 usable >= p.stroke_m,
                 f >= p.force_n,
@@ -454,5 +460,24 @@ fixture_ratio = { from = 1.0, to = 1.0, steps = 1 }
             .build(best.turns, best.d_o_m, best.end_diameter_m)
             .unwrap();
         assert!(p.drawn_stroke(&m, best.pressure_pa).unwrap() >= p.stroke_m - 1e-9);
+    }
+
+    /// With `physics = "thesis"` the charts draw the printed equations the candidates are judged
+    /// by, so the best candidate's judged force at 30° lies on its pressure's curve (it used to
+    /// be ringed off the validated model's curve).
+    #[test]
+    fn the_judged_force_lies_on_the_drawn_curve() {
+        let text = include_str!("../../specs/thesis-printed-concentric.toml");
+        let spec = crate::spec::parse("printed.toml", text, std::path::Path::new(".")).unwrap();
+        assert_eq!(spec.physics, Physics::Thesis);
+        let state = sweep::run(&spec, Shard::ALL, &|_| {});
+        let c = &state.top.items[0];
+        let p = ConcentricParams::from_spec(&spec, &state).unwrap();
+        let m = p.family.build(c.turns, c.d_o_m, c.end_diameter_m).unwrap();
+        let (r, f) = (THESIS_ANGLES.0, THESIS_ANGLES.1);
+        let drawn = force_at(&m, f, c.pressure_pa, p.motion, Some(r), p.physics).unwrap();
+        assert_eq!(drawn, c.force_n);
+        let validated = force_at(&m, f, c.pressure_pa, p.motion, Some(r), Physics::Validated);
+        assert!((validated.unwrap() - c.force_n).abs() > 1.0);
     }
 }

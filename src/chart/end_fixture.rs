@@ -14,12 +14,13 @@
 
 use super::{
     Chart, ChartError, ChartKind, Figure, Layout, LineKind, Panel, Series, braid_angle, chosen, cm,
-    force_at, kpa, linspace, longest_run, nice_range, rank_name, trim, turns, with_value,
+    force_at, kpa, linspace, longest_run, model_name, nice_range, rank_name, trim, turns,
+    with_value,
 };
 use crate::model::force::Motion;
 use crate::model::geometry;
 use crate::model::muscle::THETA_O;
-use crate::spec::{DesignSpec, MuscleFamily, THESIS_ANGLES};
+use crate::spec::{DesignSpec, MuscleFamily, Physics, THESIS_ANGLES};
 use crate::sweep::SweepState;
 
 /// Everything the end-fixture chart is drawn from. Lengths m, pressures gauge Pa.
@@ -37,6 +38,8 @@ pub struct EndFixtureParams {
     pub pressures_pa: Vec<f64>,
     /// Friction sign.
     pub motion: Motion,
+    /// The physics the curves are drawn in: the spec's, as its candidates are judged.
+    pub physics: Physics,
     /// Range of D_40°/d.
     pub ratio: (f64, f64),
     /// The chosen design's D_40°/d, drawn as a line, with its label.
@@ -77,6 +80,7 @@ impl EndFixtureParams {
             turns: c.turns,
             pressures_pa: with_value(braid_angle::spec_pressures(spec, 6), c.pressure_pa),
             motion: spec.force_motion,
+            physics: spec.physics,
             ratio: (lo, hi),
             chosen: Some((
                 k / c.fixture_ratio,
@@ -94,6 +98,7 @@ impl EndFixtureParams {
             turns: 3.0,
             pressures_pa: (0..5).map(|i| 100e3 + 50e3 * f64::from(i)).collect(),
             motion: spec.force_motion,
+            physics: spec.physics,
             ratio: (2.0, 3.5),
             chosen: None,
         }
@@ -110,6 +115,7 @@ impl EndFixtureParams {
             p_pa,
             self.motion,
             Some(THESIS_ANGLES.0),
+            self.physics,
         )
     }
 
@@ -185,7 +191,8 @@ impl EndFixtureParams {
                 title: self.title.clone(),
                 subtitle: vec![
                     format!(
-                        "Force-based model at a middle-section braid angle of 40° (D_40° = {} cm); each point is a muscle with fixture d = D_40° / ratio ({}–{} cm).",
+                        "{} at a middle-section braid angle of 40° (D_40° = {} cm); each point is a muscle with fixture d = D_40° / ratio ({}–{} cm).",
+                        model_name(self.physics),
                         cm(d40),
                         cm(d40 / b),
                         cm(d40 / a)

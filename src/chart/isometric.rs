@@ -12,16 +12,13 @@
 //!   as a horizontal line at its operating length through both quadrants.
 
 use super::{
-    Band, Chart, ChartError, ChartKind, Figure, Layout, LineKind, Panel, Series, chosen, cm, kpa,
-    linspace, longest_run, marked_candidates, nearest, nice_max, nice_range, rank_name,
-    sealed_pressure, trim, turns,
+    Band, Chart, ChartError, ChartKind, Figure, Layout, LineKind, Panel, Sealed, Series, chosen,
+    cm, kpa, linspace, longest_run, marked_candidates, model_name, nearest, nice_max, nice_range,
+    rank_name, trim, turns,
 };
-use crate::model::GaugePressure;
-use crate::model::bladder::Inflation;
-use crate::model::force::{ForceBased, Motion};
+use crate::model::force::Motion;
 use crate::model::geometry;
-use crate::model::stiffness::stiffness_full_after;
-use crate::spec::{CHARGE_ANGLE, DesignSpec, Mode, MuscleFamily};
+use crate::spec::{DesignSpec, Mode, MuscleFamily, Physics};
 use crate::sweep::{Candidate, SweepState};
 use std::ops::Range;
 
@@ -42,6 +39,8 @@ pub struct IsometricParams {
     pub polytropic_index: f64,
     /// Friction sign of the force.
     pub motion: Motion,
+    /// The physics the curves are drawn in: the spec's, as its candidates are judged.
+    pub physics: Physics,
     /// Fibre turns of every curve.
     pub turns: f64,
     /// Charge pressure (at 35°), Pa.
@@ -106,6 +105,7 @@ impl IsometricParams {
             tolerance,
             polytropic_index: spec.polytropic_index,
             motion: spec.force_motion,
+            physics: spec.physics,
             turns: best.map_or_else(|| g.turns[g.turns.len() / 2], |b| b.turns),
             charge_pa: best.map_or_else(|| g.pressure_pa[0], |b| b.pressure_pa),
             fixture_ratio: best.map_or_else(|| nearest(&g.fixture_ratio, 1.0), |b| b.fixture_ratio),
@@ -191,24 +191,14 @@ impl IsometricParams {
             .family
             .build(self.turns, d, self.fixture_ratio * d)
             .ok()?;
-        let charge = geometry::frustum_shape(&m, CHARGE_ANGLE).ok()?;
-        // Moved sealed from the charge: the bladder compressed from there, as the sweep has it.
-        let inflation = Inflation::new(&m, charge.length_m);
+        // Charged at 35°, moved sealed: in the spec's physics, as the sweep judges it.
+        let sealed = Sealed::new(&m, self.charge_pa, n_g, self.motion, self.physics).ok()?;
         Some(
             linspace(a_lo, a_hi, SAMPLES)
                 .map(|t| {
                     let s = geometry::frustum_shape(&m, t).ok()?;
-                    let p = sealed_pressure(&charge, &s, self.charge_pa, n_g);
-                    let f = ForceBased::prepare_after(&m, s, &inflation).force(p, self.motion);
-                    let k = stiffness_full_after(
-                        &m,
-                        t,
-                        GaugePressure(p),
-                        n_g,
-                        Motion::Stretching,
-                        &inflation,
-                    )
-                    .ok()?;
+                    let (p, f) = sealed.at(s);
+                    let k = sealed.stiffness(s, p)?;
                     Some((s.length_m * 100.0, f, k / 1e3))
                 })
                 .collect(),
@@ -318,15 +308,22 @@ impl IsometricParams {
         let (a_lo, a_hi) = self.angles;
         vec![
             format!(
-                "Sealed muscle, {}, d/D_o = {}: charged to {} kPa at 35°, then operated over {}°–{}° (each curve spans that range); gas P_abs·V^{} = const.",
+                "Sealed muscle, {}, d/D_o = {}: charged to {} kPa at 35°, then operated over {}°–{}° (each curve spans that range); gas {}·V^{} = const.",
                 turns(self.turns),
                 trim(self.fixture_ratio, 3),
                 kpa(self.charge_pa),
                 trim(a_lo.to_degrees(), 1),
                 trim(a_hi.to_degrees(), 1),
+                match self.physics {
+                    Physics::Validated => "P_abs",
+                    Physics::Thesis => "P (gauge)",
+                },
                 trim(self.polytropic_index, 2)
             ),
-            "Force-based model with friction of a stretched muscle; stiffness dF/dL at constant gas mass. Longer = stretched = higher pressure.".into(),
+            match self.physics {
+                Physics::Validated => "Force-based model with friction of a stretched muscle; stiffness dF/dL at constant gas mass. Longer = stretched = higher pressure.".into(),
+                Physics::Thesis => format!("{}: force (5-16), stiffness (5-45) and the sealed gas law in gauge pressure on the cylinder's volume. Longer = stretched = higher pressure.", model_name(self.physics)),
+            },
         ]
         .into_iter()
         .chain(self.notes.iter().cloned())

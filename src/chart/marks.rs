@@ -132,7 +132,14 @@ fn end_fixture_points(
     let ratio = c.d_o_m * d40_over_d_o() / c.end_diameter_m;
     let force = m.and_then(|m| {
         let rest = Some(THESIS_ANGLES.0);
-        super::force_at(m, THESIS_ANGLES.2, c.pressure_pa, spec.force_motion, rest)
+        super::force_at(
+            m,
+            THESIS_ANGLES.2,
+            c.pressure_pa,
+            spec.force_motion,
+            rest,
+            spec.physics,
+        )
     });
     let stroke =
         m.and_then(|m| Some(length_at(m, THESIS_ANGLES.0)? - length_at(m, THESIS_ANGLES.2)?));

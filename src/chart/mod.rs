@@ -68,8 +68,9 @@ pub use isometric::IsometricParams;
 
 pub(crate) use figure::{Band, Figure, Layout, LineKind, Panel, Series};
 pub(crate) use shared::{
-    chosen, clip_y, cm, force_at, kpa, linspace, longest_run, marked_candidates, nearest, nice_max,
-    nice_range, pick_values, rank_name, sealed_pressure, trim, turns, until_negative, with_value,
+    Sealed, chosen, clip_y, cm, force_at, force_of, kpa, linspace, longest_run, marked_candidates,
+    model_name, nearest, nice_max, nice_range, pick_values, rank_name, trim, turns, until_negative,
+    with_value,
 };
 
 use crate::model::ModelError;

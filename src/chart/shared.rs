@@ -9,7 +9,10 @@
 use crate::model::bladder::Inflation;
 use crate::model::force::{ForceBased, Motion};
 use crate::model::geometry::{self, Shape};
-use crate::model::{ATMOSPHERE_PA, Muscle};
+use crate::model::stiffness::{stiffness_cylindrical_thesis_gauge, stiffness_full_after};
+use crate::model::thesis::{ChargeLaw, printed_force, sealed_pressure_pa};
+use crate::model::{ATMOSPHERE_PA, GaugePressure, ModelError, Muscle};
+use crate::spec::{CHARGE_ANGLE, Physics};
 use crate::sweep::{Candidate, SweepState};
 use std::ops::Range;
 
@@ -97,33 +100,135 @@ pub(crate) fn nearest(values: &[f64], target: f64) -> f64 {
         .unwrap_or(target)
 }
 
-/// Force-based force at braid angle `theta`, N (None where the geometry cannot take the angle),
-/// of a muscle inflated at braid angle `inflated_at` (rad; a concentric stroke's rest, so its
-/// bladder is compressed from there: [`Inflation`]) or, with `None`, where it is held.
+/// The force a chart draws at shape `s` and gauge pressure `p_pa` (Pa), N, in the spec's
+/// `physics`: the validated force-based model with `motion`'s friction, of a muscle inflated as
+/// `inflation` says (a concentric stroke from its rest, [`Inflation`]) or, with `None`, where it
+/// is held; or the thesis's printed (5-16) (`physics = "thesis"`, its friction always lowering
+/// the force), as the sweep judges the candidates.
+pub(crate) fn force_of(
+    m: &Muscle,
+    s: Shape,
+    p_pa: f64,
+    motion: Motion,
+    physics: Physics,
+    inflation: Option<&Inflation>,
+) -> f64 {
+    match (physics, inflation) {
+        (Physics::Thesis, _) => printed_force(m, &s, p_pa).force_n,
+        (Physics::Validated, Some(i)) => ForceBased::prepare_after(m, s, i).force(p_pa, motion),
+        (Physics::Validated, None) => ForceBased::prepare(m, s).force(p_pa, motion),
+    }
+}
+
+/// The model a chart's curves are drawn with, as its subtitle names it.
+pub(crate) fn model_name(physics: Physics) -> &'static str {
+    match physics {
+        Physics::Validated => "Force-based model",
+        Physics::Thesis => "The thesis's printed equations (physics = \"thesis\")",
+    }
+}
+
+/// [`force_of`] at braid angle `theta` (rad) of a muscle inflated at braid angle `inflated_at`
+/// (rad), or where it is held with `None`; `None` where the geometry cannot take the angle or
+/// the force is not finite.
 pub(crate) fn force_at(
     m: &Muscle,
     theta: f64,
     p_pa: f64,
     motion: Motion,
     inflated_at: Option<f64>,
+    physics: Physics,
 ) -> Option<f64> {
     let s = geometry::frustum_shape(m, theta).ok()?;
-    let prepared = match inflated_at {
-        Some(rest) => {
-            let inflation = Inflation::new(m, geometry::frustum_shape(m, rest).ok()?.length_m);
-            ForceBased::prepare_after(m, s, &inflation)
-        }
-        None => ForceBased::prepare(m, s),
+    let inflation = match inflated_at {
+        Some(rest) => Some(Inflation::new(
+            m,
+            geometry::frustum_shape(m, rest).ok()?.length_m,
+        )),
+        None => None,
     };
-    let f = prepared.force(p_pa, motion);
+    let f = force_of(m, s, p_pa, motion, physics, inflation.as_ref());
     f.is_finite().then_some(f)
 }
 
-/// Gauge pressure of a muscle charged to `p_charge_pa` at `charge` and sealed, at shape `s`:
-/// P_abs V^n_g = const (as `sweep::eval` computes it).
-pub(crate) fn sealed_pressure(charge: &Shape, s: &Shape, p_charge_pa: f64, n_g: f64) -> f64 {
-    let p_abs = (p_charge_pa + ATMOSPHERE_PA) * (charge.gas_volume_m3 / s.gas_volume_m3).powf(n_g);
-    (p_abs - ATMOSPHERE_PA).max(0.0)
+/// A muscle charged to a gauge pressure at 35° and sealed, as the isometric sweep judges it in
+/// the spec's physics: validated, P_abs V^n_g = const on the frustum's gas volume with the
+/// bladder compressed from the charge length ([`Inflation`]); printed (`physics = "thesis"`),
+/// the gauge-pressure law on the cylinder's volume, (5-16) and (5-45) with gauge pressure
+/// ([`crate::sweep::thesis`]).
+pub(crate) struct Sealed<'a> {
+    m: &'a Muscle,
+    charge: Shape,
+    charge_pa: f64,
+    n_g: f64,
+    motion: Motion,
+    physics: Physics,
+    inflation: Inflation,
+}
+
+impl<'a> Sealed<'a> {
+    /// Muscle `m` charged to `charge_pa` (gauge, Pa) at 35° with polytropic index `n_g`.
+    pub(crate) fn new(
+        m: &'a Muscle,
+        charge_pa: f64,
+        n_g: f64,
+        motion: Motion,
+        physics: Physics,
+    ) -> Result<Sealed<'a>, ModelError> {
+        let charge = geometry::frustum_shape(m, CHARGE_ANGLE)?;
+        Ok(Sealed {
+            m,
+            charge,
+            charge_pa,
+            n_g,
+            motion,
+            physics,
+            inflation: Inflation::new(m, charge.length_m),
+        })
+    }
+
+    /// Gauge pressure (Pa) and force (N) at shape `s`.
+    pub(crate) fn at(&self, s: Shape) -> (f64, f64) {
+        let p = match self.physics {
+            Physics::Validated => {
+                let ratio = self.charge.gas_volume_m3 / s.gas_volume_m3;
+                let p_abs = (self.charge_pa + ATMOSPHERE_PA) * ratio.powf(self.n_g);
+                (p_abs - ATMOSPHERE_PA).max(0.0)
+            }
+            Physics::Thesis => sealed_pressure_pa(
+                self.m,
+                &self.charge,
+                &s,
+                self.charge_pa,
+                self.n_g,
+                ChargeLaw::GaugeCylinder,
+            ),
+        };
+        let inflation = Some(&self.inflation);
+        (
+            p,
+            force_of(self.m, s, p, self.motion, self.physics, inflation),
+        )
+    }
+
+    /// Stiffness (N/m) at shape `s` and its gauge pressure `p_pa` along an eccentric stretch.
+    pub(crate) fn stiffness(&self, s: Shape, p_pa: f64) -> Option<f64> {
+        let p = GaugePressure(p_pa);
+        match self.physics {
+            Physics::Validated => stiffness_full_after(
+                self.m,
+                s.theta,
+                p,
+                self.n_g,
+                Motion::Stretching,
+                &self.inflation,
+            )
+            .ok(),
+            Physics::Thesis => {
+                stiffness_cylindrical_thesis_gauge(self.m, s.theta, p, self.n_g).ok()
+            }
+        }
+    }
 }
 
 /// `n` evenly spaced values from `a` to `b`.
