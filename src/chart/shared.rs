@@ -11,7 +11,7 @@ use crate::model::force::{ForceBased, Motion};
 use crate::model::geometry::{self, Shape};
 use crate::model::stiffness::{stiffness_cylindrical_thesis_gauge, stiffness_full_after};
 use crate::model::thesis::{ChargeLaw, printed_force, sealed_pressure_pa};
-use crate::model::{ATMOSPHERE_PA, GaugePressure, ModelError, Muscle};
+use crate::model::{GaugePressure, ModelError, Muscle};
 use crate::spec::{CHARGE_ANGLE, Physics};
 use crate::sweep::{Candidate, SweepState};
 use std::ops::Range;
@@ -189,21 +189,11 @@ impl<'a> Sealed<'a> {
 
     /// Gauge pressure (Pa) and force (N) at shape `s`.
     pub(crate) fn at(&self, s: Shape) -> (f64, f64) {
-        let p = match self.physics {
-            Physics::Validated => {
-                let ratio = self.charge.gas_volume_m3 / s.gas_volume_m3;
-                let p_abs = (self.charge_pa + ATMOSPHERE_PA) * ratio.powf(self.n_g);
-                (p_abs - ATMOSPHERE_PA).max(0.0)
-            }
-            Physics::Thesis => sealed_pressure_pa(
-                self.m,
-                &self.charge,
-                &s,
-                self.charge_pa,
-                self.n_g,
-                ChargeLaw::GaugeCylinder,
-            ),
+        let law = match self.physics {
+            Physics::Validated => ChargeLaw::AbsoluteFrustum,
+            Physics::Thesis => ChargeLaw::GaugeCylinder,
         };
+        let p = sealed_pressure_pa(self.m, &self.charge, &s, self.charge_pa, self.n_g, law);
         let inflation = Some(&self.inflation);
         (
             p,

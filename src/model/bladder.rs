@@ -126,7 +126,8 @@ impl Inflation {
         }
         let braid_hoop = (diameter_m - self.braid_thickness_m) / self.diameter_m;
         let free_hoop_sq = 1.0 / lam;
-        let hoop_sq = (braid_hoop * braid_hoop.abs()).max(free_hoop_sq);
+        let hoop = braid_hoop.max(0.0);
+        let hoop_sq = (hoop * hoop).max(free_hoop_sq);
         let excess = 1.0 / (lam * lam * lam * hoop_sq) - lam;
         if excess > 0.0 {
             self.modulus_pa * self.section_m2 * excess

@@ -4,9 +4,9 @@
 //! hung; this fixes the starting state, including a braid pre-expanded by a wide bladder). On
 //! inflation to the supply pressure the muscle contracts while its force, lowered by friction
 //! ([`Motion::Contracting`]) and by the bladder it compresses on the way
-//! ([`ForceModel::force_after_inflation`] from L_0), exceeds the weight m g; it stops at the first length below L_0
-//! where F(L) = m g, or at the shortest length the braid can reach. A muscle whose force at L_0 is
-//! already below m g does not lift the load and its contraction is zero.
+//! ([`ForceModel::force_after_inflation`] from L_0), exceeds the weight m g; it stops at the first
+//! length below L_0 where F(L) = m g, or at the shortest length the braid can reach. A muscle
+//! whose force at L_0 is already below m g does not lift the load and its contraction is zero.
 
 use super::bladder::Inflation;
 use super::force::{ForceBased, ForceModel, Motion};
@@ -102,12 +102,12 @@ pub fn hanging_equilibrium(
 
 /// The usable stroke of `m` from braid angle `rest` (rad) at gauge pressure `p_pa` (Pa), m: the
 /// longest contraction over which its force, with `motion`'s friction and inflated at rest
-/// ([`ForceBased::prepare_after`]), still reaches `force_n` (N). The force falls as the muscle contracts (4-5, 5-17), so the stroke ends at the largest
-/// angle θ* up to the braid's contracted limit where F(θ*) = `force_n`: L(rest) − L(θ*), solved
-/// on the frustum geometry by Brent's method. Zero when the muscle does not even pull `force_n`
-/// at rest; `None` when the geometry or the force cannot be evaluated there. The full-stroke
-/// criterion's reading of a muscle: the concentric chart draws it and `bpm design` quotes it for
-/// the nearest miss.
+/// ([`ForceBased::prepare_after`]), still reaches `force_n` (N). The force falls as the muscle
+/// contracts (4-5, 5-17), so the stroke ends at the largest angle θ* up to the braid's contracted
+/// limit where F(θ*) = `force_n`: L(rest) − L(θ*), solved on the frustum geometry by Brent's
+/// method. Zero when the muscle does not even pull `force_n` at rest; `None` when the geometry or
+/// the force cannot be evaluated there. The full-stroke criterion's reading of a muscle: the
+/// concentric chart draws it and `bpm design` quotes it for the nearest miss.
 pub fn usable_stroke(
     m: &Muscle,
     rest: f64,

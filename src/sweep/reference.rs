@@ -118,12 +118,13 @@ fn eval_isometric(
     sink: &mut impl FnMut(&Candidate),
 ) -> Result<(), ModelError> {
     let n_g = spec.polytropic_index;
+    let modulus = m.bladder.law.neo_hookean_modulus_pa();
     isometric_cell(spec, m, cell, sink, |charge, s, p_c| {
         let p_abs = (p_c + ATMOSPHERE_PA) * (charge.gas_volume_m3 / s.gas_volume_m3).powf(n_g);
         let p = (p_abs - ATMOSPHERE_PA).max(0.0);
         // Charged at 35° and moved to the operating length sealed: the bladder compressed from
         // the charge length (`Inflation`).
-        let inflation = Inflation::new(m, charge.length_m);
+        let inflation = Inflation::with_modulus(m, charge.length_m, modulus);
         let f = ForceBased::prepare_after(m, *s, &inflation).force(p, spec.force_motion);
         let k = stiffness_full_after(
             m,
