@@ -302,3 +302,50 @@ fn cross_validation_figures_match_bpm_validate() {
         assert!(text.contains(&cell), "README lacks\n{cell}");
     }
 }
+
+/// The end-offset table of the floor section: its ranges are the ones `bpm validate --floor`
+/// prints.
+#[test]
+fn end_offset_ranges_match_bpm_validate_floor() {
+    let out = common::bpm_stdout(&["validate", "--floor", "--model", "force-based"]);
+    let text = readme();
+    let minus = |s: &str| s.replace('-', "−");
+    for (muscle, prototypes, test, what) in [
+        (
+            "D1.9_E2.5_B2",
+            "n1, n2, n3",
+            "isometric",
+            "isometric, 8 force levels",
+        ),
+        (
+            "D1.9_E2.5_B2",
+            "n1, n2",
+            "concentric",
+            "concentric, 6 loads",
+        ),
+        (
+            "D1.9_E1.3_B2",
+            "n1, n2, n3",
+            "concentric",
+            "concentric, 6 loads",
+        ),
+    ] {
+        // e.g. "isometric D1.9_E2.5_B2: b -1.12 … -0.24 cm (force-based -0.05 … +0.00 cm)"
+        let line = out
+            .lines()
+            .find(|l| l.starts_with(&format!("{test} {muscle}: b ")))
+            .unwrap_or_else(|| panic!("no range line for {test} {muscle}:\n{out}"));
+        let (rows, model) = line
+            .split_once(": b ")
+            .unwrap()
+            .1
+            .split_once(" (force-based ")
+            .unwrap();
+        let row = format!(
+            "| {muscle} ({prototypes}) | {what} | {} | {} |",
+            minus(rows),
+            minus(model.trim_end_matches(')'))
+        );
+        assert!(text.contains(&row), "README lacks\n{row}");
+    }
+}

@@ -98,3 +98,50 @@ fn own_rows_without_replicates_have_no_floor_and_the_csv_carries_it() {
         "{text}"
     );
 }
+
+#[test]
+fn end_offsets_ask_for_ends_of_opposite_sign_on_the_same_muscles() {
+    let ends = floor_json(&[])["ends"].clone();
+    let ends = ends.as_array().unwrap();
+    let lines = |test: &str, muscle: &str| -> Vec<serde_json::Value> {
+        ends.iter()
+            .filter(|l| l["test"] == test && l["muscle"] == muscle)
+            .cloned()
+            .collect()
+    };
+    // Tables under 9.1 kg at 207 kPa: final lengths 16.8 − 4.01, 33.2 − 9.19, 49.0 − 13.64
+    // cm on n = 1, 2, 3; the least-squares intercept by hand is 1.483 cm.
+    let e13 = lines("concentric", "D1.9_E1.3_B2");
+    assert_eq!(e13.len(), 6);
+    let heavy = e13
+        .iter()
+        .find(|l| l["pressure_kpa"] == 207.0 && l["mass_kg"] == 9.1)
+        .unwrap();
+    assert!(
+        (f(&heavy["measured_b_cm"]) - 1.483).abs() < 0.001,
+        "{heavy}"
+    );
+    // The rows ask for ends that keep length out of the stroke; the model's cones do the opposite.
+    for l in &e13 {
+        assert!(f(&l["measured_b_cm"]) > 0.2, "{l}");
+        assert!(f(&l["force_based_b_cm"]) < 0.0, "{l}");
+    }
+    // The same prototypes of D1.9_E2.5_B2: b < 0 held and inflated, b > 0 under a load.
+    let iso = lines("isometric", "D1.9_E2.5_B2");
+    assert_eq!(iso.len(), 8);
+    assert!(iso.iter().all(|l| f(&l["measured_b_cm"]) < -0.2), "{iso:?}");
+    let con = lines("concentric", "D1.9_E2.5_B2");
+    assert_eq!(con.len(), 6);
+    assert!(con.iter().all(|l| f(&l["measured_b_cm"]) > 0.0), "{con:?}");
+    let text = bpm_stdout(&["validate", "--floor", "--format", "csv"]);
+    assert!(
+        text.contains(
+            "\nends_test,muscle,pressure_kpa,force_n,mass_kg,turns,measured_b_cm,force_based_b_cm\n"
+        ),
+        "{text}"
+    );
+    assert!(
+        text.contains("\nconcentric,D1.9_E1.3_B2,207,,9.1,1;2;3,1.483,"),
+        "{text}"
+    );
+}

@@ -37,7 +37,8 @@ pub struct ValidateArgs {
     pub fit: Option<String>,
     /// Also report the floor: the error no model of the muscle's state can go below on these
     /// rows (rows of one braid, fixture, bladder and pressure at the same L/L_y, or under the
-    /// same load, that measured differently).
+    /// same load, that measured differently), and what the rows ask of an end effect (the
+    /// intercept b of L = a·n + b over prototypes that differ only in n).
     #[arg(long)]
     pub floor: bool,
 }
@@ -164,10 +165,10 @@ pub(super) fn validate(args: ValidateArgs) -> Result<(), CliError> {
         v.cross_validation = Some(cv);
     }
     if req.floor {
-        v.floor = Some(crate::validate::floor::floor(
-            req.isometric.as_ref(),
-            req.concentric.as_ref(),
-        ));
+        let mut floor =
+            crate::validate::floor::floor(req.isometric.as_ref(), req.concentric.as_ref());
+        floor.ends = crate::validate::ends::end_offsets(&v.isometric, &v.concentric);
+        v.floor = Some(floor);
     }
     write_stdout(&req.format.renderer().render(&v))
 }

@@ -56,6 +56,7 @@ impl ValidationFormat for CsvFormat {
         }
         if let Some(fl) = &v.floor {
             floor(fl, &mut out);
+            end_offsets(&fl.ends, &mut out);
         }
         out
     }
@@ -141,6 +142,32 @@ fn floor(fl: &crate::validate::floor::Floor, out: &mut String) {
             out,
             "{},concentric,{},{},,,{:.3},{:.3}",
             p.prototype, p.rows, p.replicate_rows, p.bias_cm, p.mae_cm
+        );
+    }
+}
+
+/// What the rows ask of an end effect ([`crate::validate::ends`]) as a fifth table, after one
+/// blank line; turns separated by `;`.
+fn end_offsets(lines: &[crate::validate::ends::EndOffset], out: &mut String) {
+    if lines.is_empty() {
+        return;
+    }
+    out.push_str(
+        "\nends_test,muscle,pressure_kpa,force_n,mass_kg,turns,measured_b_cm,force_based_b_cm\n",
+    );
+    for l in lines {
+        let turns: Vec<String> = l.turns.iter().map(|n| n.to_string()).collect();
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{:.3},{}",
+            l.test,
+            l.muscle,
+            l.pressure_kpa,
+            three_places(l.force_n),
+            l.mass_kg.map(|m| m.to_string()).unwrap_or_default(),
+            turns.join(";"),
+            l.measured_b_cm,
+            three_places(l.force_based_b_cm)
         );
     }
 }

@@ -187,6 +187,49 @@ fn floor(f: &crate::validate::floor::Floor, out: &mut String) {
     if !f.recorded_state.is_empty() {
         recorded_state(&f.recorded_state, out);
     }
+    if !f.ends.is_empty() {
+        end_offsets(&f.ends, out);
+    }
+}
+
+/// What the rows ask of an end effect: one line per force level or load case, then the range per
+/// test and muscle.
+fn end_offsets(lines: &[crate::validate::ends::EndOffset], out: &mut String) {
+    let _ = writeln!(
+        out,
+        "ends: L = a·n + b fitted over prototypes that differ only in n, at one force (isometric) or under one load (concentric); a model of the state has b = 0"
+    );
+    let _ = writeln!(
+        out,
+        "{:<11} {:<14} {:>6} {:>8}  {:<7} {:>11} {:>17}",
+        "test", "muscle", "P kPa", "load", "turns", "b meas. cm", "b force-based cm"
+    );
+    let cm = |b: Option<f64>| b.map_or("-".to_string(), |b| format!("{b:+.2}"));
+    for l in lines {
+        let load = match (l.force_n, l.mass_kg) {
+            (Some(f), _) => format!("{f:.0} N"),
+            (None, Some(m)) => format!("{m} kg"),
+            (None, None) => String::new(),
+        };
+        let turns: Vec<String> = l.turns.iter().map(|n| n.to_string()).collect();
+        let _ = writeln!(
+            out,
+            "{:<11} {:<14} {:>6} {:>8}  {:<7} {:>11} {:>17}",
+            l.test,
+            l.muscle,
+            l.pressure_kpa,
+            load,
+            turns.join(","),
+            cm(Some(l.measured_b_cm)),
+            cm(l.force_based_b_cm)
+        );
+    }
+    for (test, muscle, (lo, hi), model) in crate::validate::ends::ranges(lines) {
+        let model = model.map_or(String::new(), |(a, b)| {
+            format!(" (force-based {a:+.2} … {b:+.2} cm)")
+        });
+        let _ = writeln!(out, "{test} {muscle}: b {lo:+.2} … {hi:+.2} cm{model}");
+    }
 }
 
 fn isometric_floor(iso: &crate::validate::floor::IsometricFloor, out: &mut String) {

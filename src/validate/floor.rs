@@ -140,6 +140,9 @@ pub struct Floor {
     pub concentric: Option<ConcentricFloor>,
     /// The recorded-state check, per isometric row, when the table has the thesis's CH column.
     pub recorded_state: Vec<StateCheck>,
+    /// What the rows ask of an end effect ([`super::ends`]); filled by the caller, who has the
+    /// model's predictions.
+    pub ends: Vec<super::ends::EndOffset>,
 }
 
 /// Index of `thesis_chou_hannaford_rms_n` in [`ISOMETRIC_COLUMNS`](super::ISOMETRIC_COLUMNS).
@@ -151,6 +154,7 @@ pub fn floor(isometric: Option<&Table>, concentric: Option<&Table>) -> Floor {
         isometric: isometric.and_then(isometric_floor),
         concentric: concentric.and_then(concentric_floor),
         recorded_state: isometric.map(recorded_state).unwrap_or_default(),
+        ends: Vec::new(),
     }
 }
 

@@ -19,6 +19,7 @@ use crate::model::{GaugePressure, ModelError, ModelId, Motion, Muscle};
 use crate::spec::MuscleFamily;
 
 pub mod cv;
+pub mod ends;
 pub mod floor;
 
 /// The isometric table columns (`n,d_o_cm,end_cm,pressure_kpa,length_cm[,max_force_n]
