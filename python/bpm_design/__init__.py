@@ -529,8 +529,8 @@ def validate(
     columns; both None: the thesis tables A-1/A-2 and A-5/A-6. ``models``: ids of
     :data:`MODELS` (default all). ``muscle``: a Muscle whose materials replace the doumit-pet
     preset's for every row (e.g. a calibrated one). ``floor``: also the error the rows leave
-    to any model of the state (``bpm validate --floor``, key ``floor``). Returns the JSON
-    report as a dict.
+    to any model of the state and what they ask of an end effect (``bpm validate --floor``,
+    key ``floor``, its ``ends`` the end offsets). Returns the JSON report as a dict.
     """
     iso = None if isometric is None else _table_text(isometric, "isometric")
     con = None if concentric is None else _table_text(concentric, "concentric")

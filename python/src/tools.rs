@@ -63,10 +63,7 @@ fn _validate(
         let mut v =
             bpm_design::validate::validate(iso.as_ref(), con.as_ref(), &ids, family.as_ref());
         if floor {
-            v.floor = Some(bpm_design::validate::floor::floor(
-                iso.as_ref(),
-                con.as_ref(),
-            ));
+            v.add_floor(iso.as_ref(), con.as_ref());
         }
         Ok(bpm_design::report::Format::Json.renderer().render(&v))
     })

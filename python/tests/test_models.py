@@ -73,6 +73,7 @@ def test_validate_equals_bpm_validate_json(bpm):
     cli = json.loads(bpm("validate", "--floor", "--format", "json", "--model", "force-based").stdout)
     assert floor == cli and "floor" not in one
     assert floor["floor"]["concentric"]["minimax_abs_bias_cm"] > 0.5
+    assert len(floor["floor"]["ends"]) == 26
 
 
 def test_broadcasting_shapes():

@@ -165,10 +165,7 @@ pub(super) fn validate(args: ValidateArgs) -> Result<(), CliError> {
         v.cross_validation = Some(cv);
     }
     if req.floor {
-        let mut floor =
-            crate::validate::floor::floor(req.isometric.as_ref(), req.concentric.as_ref());
-        floor.ends = crate::validate::ends::end_offsets(&v.isometric, &v.concentric);
-        v.floor = Some(floor);
+        v.add_floor(req.isometric.as_ref(), req.concentric.as_ref());
     }
     write_stdout(&req.format.renderer().render(&v))
 }

@@ -140,8 +140,9 @@ pub struct Floor {
     pub concentric: Option<ConcentricFloor>,
     /// The recorded-state check, per isometric row, when the table has the thesis's CH column.
     pub recorded_state: Vec<StateCheck>,
-    /// What the rows ask of an end effect ([`super::ends`]); filled by the caller, who has the
-    /// model's predictions.
+    /// What the rows ask of an end effect ([`super::ends`]); empty from [`floor`], which sees
+    /// only the tables: [`Validation::add_floor`](super::Validation::add_floor) fills it from the
+    /// validated rows.
     pub ends: Vec<super::ends::EndOffset>,
 }
 

@@ -220,6 +220,17 @@ pub struct Validation {
     pub floor: Option<floor::Floor>,
 }
 
+impl Validation {
+    /// Adds the `--floor` section for the tables these rows came from: the error they leave to
+    /// any model of the state ([`floor::floor`]) and what they ask of an end effect, measured and
+    /// as the force-based model predicted them ([`ends::end_offsets`]).
+    pub fn add_floor(&mut self, isometric: Option<&Table>, concentric: Option<&Table>) {
+        let mut f = floor::floor(isometric, concentric);
+        f.ends = ends::end_offsets(&self.isometric, &self.concentric);
+        self.floor = Some(f);
+    }
+}
+
 fn rms(xs: &[f64]) -> Option<f64> {
     mean(&xs.iter().map(|x| x * x).collect::<Vec<_>>()).map(f64::sqrt)
 }
