@@ -17,7 +17,8 @@ use crate::model::bladder::Inflation;
 use crate::model::force::{ForceBased, Motion, Prepared};
 use crate::model::geometry::{self, Shape};
 use crate::model::stiffness::stiffness_full_after;
-use crate::model::{ATMOSPHERE_PA, GaugePressure, ModelError, Muscle};
+use crate::model::thesis::{ChargeLaw, sealed_pressure_pa};
+use crate::model::{GaugePressure, ModelError, Muscle};
 use crate::spec::{CHARGE_ANGLE, Criterion, DesignSpec, Mode, Physics, THESIS_ANGLES};
 
 /// The shapes and prepared forces of one concentric cell.
@@ -120,8 +121,7 @@ fn eval_isometric(
     let n_g = spec.polytropic_index;
     let modulus = m.bladder.law.neo_hookean_modulus_pa();
     isometric_cell(spec, m, cell, sink, |charge, s, p_c| {
-        let p_abs = (p_c + ATMOSPHERE_PA) * (charge.gas_volume_m3 / s.gas_volume_m3).powf(n_g);
-        let p = (p_abs - ATMOSPHERE_PA).max(0.0);
+        let p = sealed_pressure_pa(m, charge, s, p_c, n_g, ChargeLaw::AbsoluteFrustum);
         // Charged at 35° and moved to the operating length sealed: the bladder compressed from
         // the charge length (`Inflation`).
         let inflation = Inflation::with_modulus(m, charge.length_m, modulus);
