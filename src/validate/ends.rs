@@ -107,6 +107,51 @@ fn muscle_name(d_o_cm: f64, end_cm: f64, bladder_cm: f64) -> String {
     format!("D{d_o_cm}_E{end_cm}_B{bladder_cm}")
 }
 
+/// One isometric group's prototypes: their turns, measured (L, F) points and the force-based
+/// model's at the same lengths (`None` unless every prototype has monotone predictions), each
+/// sorted by L. A prototype whose measured force does not grow with the length is left out.
+struct Curves {
+    turns: Vec<f64>,
+    measured: Vec<Vec<(f64, f64)>>,
+    model: Option<Vec<Vec<(f64, f64)>>>,
+}
+
+fn curves(rows: &[RowResult], case: &[usize]) -> Curves {
+    let sorted = |mut pts: Vec<(f64, f64)>| {
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        pts
+    };
+    let mut c = Curves {
+        turns: Vec::new(),
+        measured: Vec::new(),
+        model: Some(Vec::new()),
+    };
+    for p in groups(case, |i| Some(value(&rows[i], 0).to_bits())) {
+        let members: Vec<&RowResult> = p.iter().map(|&i| &rows[i]).collect();
+        let measured = sorted(
+            members
+                .iter()
+                .map(|r| (value(r, 4), r.measured.expect("grouped on it")))
+                .collect(),
+        );
+        if !increasing(&measured) {
+            continue;
+        }
+        let model: Option<Vec<(f64, f64)>> = members
+            .iter()
+            .map(|r| Some((value(r, 4), prediction(r, ModelId::ForceBased)?)))
+            .collect();
+        let model = model.map(sorted).filter(|f| increasing(f));
+        c.model = c.model.zip(model).map(|(mut all, f)| {
+            all.push(f);
+            all
+        });
+        c.turns.push(value(members[0], 0));
+        c.measured.push(measured);
+    }
+    c
+}
+
 fn isometric_lines(rows: &[RowResult]) -> Vec<EndOffset> {
     let cases = groups(&all(rows), |i| {
         let r = &rows[i];
@@ -116,39 +161,16 @@ fn isometric_lines(rows: &[RowResult]) -> Vec<EndOffset> {
     });
     let mut out = Vec::new();
     for case in cases {
-        let first = &rows[case[0]];
-        let b_cm = super::isometric_bladder_m(&first.row) * 100.0;
-        // Per prototype (turns): its measured and predicted (L, F), sorted by L.
-        let protos = groups(&case, |i| Some(value(&rows[i], 0).to_bits()));
-        let mut turns = Vec::new();
-        let mut measured: Vec<Vec<(f64, f64)>> = Vec::new();
-        let mut model: Vec<Option<Vec<(f64, f64)>>> = Vec::new();
-        for p in protos {
-            let members: Vec<&RowResult> = p.iter().map(|&i| &rows[i]).collect();
-            let mut m: Vec<(f64, f64)> = members
-                .iter()
-                .map(|r| (value(r, 4), r.measured.expect("grouped on it")))
-                .collect();
-            m.sort_by(|a, b| a.0.total_cmp(&b.0));
-            if !increasing(&m) {
-                continue;
-            }
-            let mut f: Option<Vec<(f64, f64)>> = members
-                .iter()
-                .map(|r| Some((value(r, 4), prediction(r, ModelId::ForceBased)?)))
-                .collect();
-            if let Some(f) = f.as_mut() {
-                f.sort_by(|a, b| a.0.total_cmp(&b.0));
-            }
-            turns.push(value(members[0], 0));
-            measured.push(m);
-            model.push(f.filter(|f| increasing(f)));
-        }
-        if intercept(&turns, &turns).is_none() {
+        let c = curves(rows, &case);
+        if !c.turns.iter().any(|&n| n != c.turns[0]) {
             continue;
         }
-        let lo = measured.iter().map(|m| m[0].1).fold(f64::MIN, f64::max);
-        let hi = measured
+        let first = &rows[case[0]];
+        let b_cm = super::isometric_bladder_m(&first.row) * 100.0;
+        let muscle = muscle_name(value(first, 1), value(first, 2), b_cm);
+        let lo = c.measured.iter().map(|m| m[0].1).fold(f64::MIN, f64::max);
+        let hi = c
+            .measured
             .iter()
             .map(|m| m[m.len() - 1].1)
             .fold(f64::MAX, f64::min);
@@ -157,23 +179,22 @@ fn isometric_lines(rows: &[RowResult]) -> Vec<EndOffset> {
             let at = |pts: &[Vec<(f64, f64)>]| -> Option<Vec<f64>> {
                 pts.iter().map(|p| length_at(p, force)).collect()
             };
-            let Some(lengths) = at(&measured) else {
+            let Some(lengths) = at(&c.measured) else {
                 continue;
             };
-            let model_lengths = model
-                .iter()
-                .cloned()
-                .collect::<Option<Vec<_>>>()
-                .and_then(|m| at(&m));
             out.push(EndOffset {
                 test: "isometric",
-                muscle: muscle_name(value(first, 1), value(first, 2), b_cm),
+                muscle: muscle.clone(),
                 pressure_kpa: value(first, 3),
                 force_n: Some(force),
                 mass_kg: None,
-                turns: turns.clone(),
-                measured_b_cm: intercept(&turns, &lengths).expect("two turns or more"),
-                force_based_b_cm: model_lengths.and_then(|l| intercept(&turns, &l)),
+                turns: c.turns.clone(),
+                measured_b_cm: intercept(&c.turns, &lengths).expect("two turns or more"),
+                force_based_b_cm: c
+                    .model
+                    .as_deref()
+                    .and_then(at)
+                    .and_then(|l| intercept(&c.turns, &l)),
             });
         }
     }
