@@ -13,6 +13,17 @@ fn readme() -> String {
     std::fs::read_to_string(format!("{ROOT}/README.md")).unwrap()
 }
 
+/// A figure as the README writes a signed one: `+0.24`, `−0.03` (a true minus sign), from the
+/// hyphen-minus of a formatted number.
+fn minus(s: &str) -> String {
+    s.replace('-', "−")
+}
+
+/// `x` with its sign and two decimals, as the README prints it.
+fn signed(x: f64) -> String {
+    minus(&format!("{x:+.2}"))
+}
+
 fn validate() -> Value {
     let out = bpm()
         .args(["validate", "--format", "json"])
@@ -63,10 +74,7 @@ fn per_prototype_table_matches_bpm_validate() {
         // The contraction bias as the README prints it: "+0.24 cm", "−0.03 cm" or "–".
         let bias = p["contraction_bias_cm"]
             .as_f64()
-            .map_or("–".to_string(), |b| {
-                let b = format!("{b:+.2}");
-                format!("{} cm", b.replace('-', "−"))
-            });
+            .map_or("–".to_string(), |b| format!("{} cm", signed(b)));
         let row = match p["force_rms_n"].as_f64() {
             Some(rms) => format!(
                 "| {short} | {rms:.1} N | {:.1} % | {:.1} → {:.1} N | {bias} |",
@@ -238,7 +246,6 @@ fn floor_table_matches_bpm_validate_floor() {
     let con = &fl["concentric"]["per_prototype"];
     for key in ["n1_D1.9_E1.3_B2", "n3_D1.9_E1.3_B2"] {
         let (p, m) = (find(con, key), find(per, key));
-        let signed = |x: f64| format!("{x:+.2}").replace('-', "−");
         let row = format!(
             "| {} (contraction) | 6 of 6 | bias {} cm | {} cm |",
             key.trim_end_matches("_B2"),
@@ -287,7 +294,6 @@ fn cross_validation_figures_match_bpm_validate() {
     );
     let text = readme();
     assert!(text.contains(&line), "README lacks\n{line}");
-    let signed = |b: f64| format!("{b:+.2}").replace('-', "−");
     for fold in cv["folds"].as_array().unwrap() {
         let key = fold["prototype"].as_str().unwrap();
         if !key.contains("D0.9_E1.3") || fold["held_out"]["isometric_rows"].as_u64() != Some(0) {
@@ -309,7 +315,6 @@ fn cross_validation_figures_match_bpm_validate() {
 fn end_offset_ranges_match_bpm_validate_floor() {
     let out = common::bpm_stdout(&["validate", "--floor", "--model", "force-based"]);
     let text = readme();
-    let minus = |s: &str| s.replace('-', "−");
     for (muscle, prototypes, test, what) in [
         (
             "D1.9_E2.5_B2",
