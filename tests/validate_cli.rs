@@ -338,3 +338,28 @@ fn a_calibrated_cone_predicts_the_same_in_validate_as_in_predict() {
         assert!((p - q).abs() < 0.01, "predict {p} N, validate {q} N");
     }
 }
+
+/// Concentric rows of a group of several builds use the turns their deflated lengths give
+/// (`model::as_built`); a build alone in its group (n2_D1.9_E1.6) and every isometric row keep the
+/// code's n. n1_D1.9_E1.3 under 2.3 kg: 16.5 cm against the group's mean L₀/L_y 0.93046 gives
+/// 1.0161 turns (hand-worked in `src/model/as_built.rs`).
+#[test]
+fn concentric_rows_say_which_turns_they_used() {
+    let v = validate_json(&["--model", "force-based"]);
+    assert!(
+        v["isometric"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|r| r.get("as_built_turns").is_none())
+    );
+    let con = v["concentric"].as_array().unwrap();
+    let row = |n: f64, end: f64, mass: f64| {
+        con.iter()
+            .find(|r| r["n"] == n && r["end_cm"] == end && r["mass_kg"] == mass)
+            .unwrap()
+    };
+    let n1 = row(1.0, 1.3, 2.3)["as_built_turns"].as_f64().unwrap();
+    assert!((n1 - 1.0161).abs() < 1e-4, "{n1}");
+    assert!(row(2.0, 1.6, 2.3).get("as_built_turns").is_none());
+}

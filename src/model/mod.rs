@@ -9,6 +9,7 @@
 //! ([`GaugePressure`]); pressures in gas laws are **absolute** ([`AbsolutePressure`]). The two
 //! are different types so one cannot be passed where the other is meant.
 
+pub mod as_built;
 pub mod bladder;
 pub mod dynamics;
 pub mod equilibrium;

@@ -65,6 +65,9 @@ fn rows(rows: &[RowResult], digits: i32) -> Value {
                         }
                     };
                 }
+                if let Some(n) = r.as_built_turns {
+                    o.insert("as_built_turns".into(), json!(round(n, 4)));
+                }
                 o.insert("predicted".into(), Value::Object(pred));
                 if !errs.is_empty() {
                     o.insert("errors".into(), Value::Object(errs));

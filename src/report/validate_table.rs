@@ -30,6 +30,11 @@ fn section(
     for (label, _) in conds {
         let _ = write!(head, " {label:>9}");
     }
+    // Which turns the row's muscle used: as built from its deflated length, or the code's.
+    let built = rows.iter().any(|r| r.as_built_turns.is_some());
+    if built {
+        let _ = write!(head, " {:>8}", "n built");
+    }
     let _ = write!(head, " {:>10}", format!("meas. {unit}"));
     for (id, _) in &first.predictions {
         let _ = write!(head, " {:>21}", id.as_str());
@@ -44,6 +49,12 @@ fn section(
             .measured
             .map(|m| format!("{m:.digits$}"))
             .unwrap_or_else(|| "-".into());
+        if built {
+            let n = r
+                .as_built_turns
+                .map_or_else(|| "nominal".into(), |n| format!("{n:.3}"));
+            let _ = write!(line, " {n:>8}");
+        }
         let _ = write!(line, " {meas:>10}");
         for (_, p) in &r.predictions {
             let s = match p {

@@ -17,8 +17,8 @@
 //! the default (uncalibrated) model's.
 
 use super::{
-    Materials, PrototypeSummary, RowResult, Summary, isometric_bladder_m, per_prototype,
-    prototype_key, summarise, v, validate_with,
+    DeflatedGroups, Materials, PrototypeSummary, RowResult, Summary, isometric_bladder_m,
+    per_prototype, prototype_key, summarise, v, validate_grouped, validate_with,
 };
 use crate::calibrate::{
     CalibrateError, CalibrationData, CalibrationRequest, FittedParam, Param, Point, Prototype,
@@ -116,6 +116,7 @@ pub fn cross_validate(
     let default_protos =
         per_prototype(&default.isometric, &default.concentric, ModelId::ForceBased);
     let pts = points(iso);
+    let groups = con.map(DeflatedGroups::new).unwrap_or_default();
     let (mut all_iso, mut all_con, mut folds) = (Vec::new(), Vec::new(), Vec::new());
     for default_p in default_protos {
         let key = default_p.prototype.clone();
@@ -134,11 +135,12 @@ pub fn cross_validate(
         let cal = calibrate(&training, &req)?;
         let iso_p = only(iso, &default.isometric, &key);
         let con_p = con.map(|c| only(c, &default.concentric, &key));
-        let held = validate_with(
+        let held = validate_grouped(
             Some(&iso_p),
             con_p.as_ref(),
             &force,
             Materials::Calibrated(&cal),
+            &groups,
         );
         let mut summary = per_prototype(&held.isometric, &held.concentric, ModelId::ForceBased);
         all_iso.extend(held.isometric);

@@ -239,7 +239,15 @@ fn concentric_lines(rows: &[RowResult]) -> Vec<EndOffset> {
                 force_n: None,
                 mass_kg: Some(value(first, 4)),
                 measured_b_cm: intercept(&turns, &measured)?,
-                force_based_b_cm: model.and_then(|m| intercept(&turns, &m)),
+                // The model's line runs over the turns its muscles had: as built where the
+                // deflated lengths gave them (`as_built`), so its b is its ends' alone.
+                force_based_b_cm: model.and_then(|m| {
+                    let used: Vec<f64> = members
+                        .iter()
+                        .map(|r| r.as_built_turns.unwrap_or(value(r, 0)))
+                        .collect();
+                    intercept(&used, &m)
+                }),
                 turns,
             })
         })
@@ -320,6 +328,7 @@ mod tests {
             prototype: format!("n{n}"),
             measured: Some(force),
             predictions: vec![(ModelId::ForceBased, Ok(model))],
+            as_built_turns: None,
         }
     }
 

@@ -14,9 +14,12 @@
 
 use crate::calibrate::Calibration;
 use crate::data::{Column, Row, Table};
+use crate::model::as_built::as_built_turns;
 use crate::model::equilibrium::hanging_equilibrium;
+use crate::model::muscle::fibre_length;
 use crate::model::{GaugePressure, ModelError, ModelId, Motion, Muscle};
 use crate::spec::MuscleFamily;
+use std::collections::BTreeMap;
 
 pub mod cv;
 pub mod ends;
@@ -142,6 +145,10 @@ pub struct RowResult {
     pub measured: Option<f64>,
     /// Predictions by model, in the order asked for.
     pub predictions: Vec<(ModelId, Prediction)>,
+    /// The build's turns as built, from its deflated length ([`DeflatedGroups`]); `None` where
+    /// the nominal n of the prototype code was used (isometric rows, which carry no deflated
+    /// length, and a concentric build alone in its group).
+    pub as_built_turns: Option<f64>,
 }
 
 /// Per-model error figures. `None` where no row could be compared.
@@ -348,10 +355,16 @@ fn isometric_row(row: &Row, models: &[ModelId], materials: Materials) -> RowResu
         prototype: prototype_key(n, d_o, end, bladder * 100.0),
         measured: row.values[5],
         predictions,
+        as_built_turns: None,
     }
 }
 
-fn concentric_row(row: &Row, models: &[ModelId], materials: Materials) -> RowResult {
+fn concentric_row(
+    row: &Row,
+    models: &[ModelId],
+    materials: Materials,
+    groups: &DeflatedGroups,
+) -> RowResult {
     let (n, d_o, end, p_kpa, mass, b_cm, l0_cm) = (
         v(row, 0),
         v(row, 1),
@@ -361,7 +374,8 @@ fn concentric_row(row: &Row, models: &[ModelId], materials: Materials) -> RowRes
         v(row, 5),
         v(row, 6),
     );
-    let m = muscle(materials, n, d_o, end, b_cm / 100.0);
+    let turns = groups.turns(row);
+    let m = muscle(materials, turns.unwrap_or(n), d_o, end, b_cm / 100.0);
     let predictions = models
         .iter()
         .map(|&id| {
@@ -384,6 +398,7 @@ fn concentric_row(row: &Row, models: &[ModelId], materials: Materials) -> RowRes
         prototype: prototype_key(n, d_o, end, b_cm),
         measured: row.values[7],
         predictions,
+        as_built_turns: turns,
     }
 }
 
@@ -483,6 +498,19 @@ pub fn validate_with(
     models: &[ModelId],
     materials: Materials,
 ) -> Validation {
+    let groups = concentric.map(DeflatedGroups::new).unwrap_or_default();
+    validate_grouped(isometric, concentric, models, materials, &groups)
+}
+
+/// [`validate_with`] with the concentric builds' deflated groups given (cross-validation keeps
+/// the groups of the whole table when it predicts one prototype's rows).
+pub(crate) fn validate_grouped(
+    isometric: Option<&Table>,
+    concentric: Option<&Table>,
+    models: &[ModelId],
+    materials: Materials,
+    groups: &DeflatedGroups,
+) -> Validation {
     let iso: Vec<RowResult> = isometric
         .map(|t| {
             t.rows
@@ -495,7 +523,7 @@ pub fn validate_with(
         .map(|t| {
             t.rows
                 .iter()
-                .map(|r| concentric_row(r, models, materials))
+                .map(|r| concentric_row(r, models, materials, groups))
                 .collect()
         })
         .unwrap_or_default();
@@ -516,5 +544,54 @@ pub fn validate_with(
         per_prototype,
         cross_validation: None,
         floor: None,
+    }
+}
+
+/// The deflated groups of a concentric table: builds of one braid, fixture and bladder under one
+/// hanging mass, and the mean of their deflated ratios L₀ / L_y,nominal
+/// ([`as_built`](crate::model::as_built)). Keys are the row's D_o, d, B (cm) and mass (kg) as
+/// written.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct DeflatedGroups {
+    /// (mean ratio, distinct builds) by group key.
+    groups: BTreeMap<String, (f64, usize)>,
+}
+
+impl DeflatedGroups {
+    fn key(row: &Row) -> String {
+        format!("{}/{}/{}/{}", v(row, 1), v(row, 2), v(row, 5), v(row, 4))
+    }
+
+    fn ratio(row: &Row) -> f64 {
+        v(row, 6) / fibre_length(v(row, 0), v(row, 1))
+    }
+
+    /// The groups of `t`'s rows. A build is a prototype (its n) in the group; rows of one build
+    /// at several supply pressures count once, with their mean ratio.
+    pub(crate) fn new(t: &Table) -> DeflatedGroups {
+        let mut builds: BTreeMap<String, BTreeMap<String, (f64, usize)>> = BTreeMap::new();
+        for row in &t.rows {
+            let b = builds
+                .entry(Self::key(row))
+                .or_default()
+                .entry(format!("{}", v(row, 0)))
+                .or_default();
+            b.0 += Self::ratio(row);
+            b.1 += 1;
+        }
+        let groups = builds
+            .into_iter()
+            .map(|(k, b)| {
+                let sum: f64 = b.values().map(|(s, c)| s / *c as f64).sum();
+                (k, (sum / b.len() as f64, b.len()))
+            })
+            .collect();
+        DeflatedGroups { groups }
+    }
+
+    /// The as-built turns of `row`'s build, or `None` where its group has one build.
+    fn turns(&self, row: &Row) -> Option<f64> {
+        let &(mean, builds) = self.groups.get(&Self::key(row))?;
+        (builds > 1).then(|| as_built_turns(v(row, 0), Self::ratio(row), mean))
     }
 }
