@@ -41,6 +41,11 @@ pub struct ValidateArgs {
     /// intercept b of L = a·n + b over prototypes that differ only in n).
     #[arg(long)]
     pub floor: bool,
+    /// Also draw each row's prediction band at this level (e.g. "90 %"), from each model's
+    /// discrepancy law fitted to its residuals (in sample); with --cv prototype also the
+    /// coverage of bands fitted without each prototype (held out).
+    #[arg(long, value_name = "LEVEL")]
+    pub band: Option<String>,
 }
 
 /// `--format` values.
@@ -73,6 +78,14 @@ struct ValidateRequest {
     family: Option<crate::spec::MuscleFamily>,
     cv_fit: Option<Vec<crate::calibrate::Param>>,
     floor: bool,
+    band: Option<f64>,
+}
+
+/// A `--band` level: a percentage strictly between 0 and 100 (`"90 %"`, `"90%"`).
+pub(super) fn parse_band_level(text: &str) -> Result<f64, CliError> {
+    let level = crate::units::parse_quantity(text, crate::units::Dimension::Ratio)
+        .map_err(|e| input(anyhow::anyhow!("--band: {e}")))?;
+    crate::model::band::check_level(level).map_err(|e| input(anyhow::anyhow!("--band: {e}")))
 }
 
 fn parse_models(raw: &[String]) -> Result<Vec<ModelId>, CliError> {
@@ -131,8 +144,10 @@ impl ValidateArgs {
                  --isometric (or no table, for the built-in ones) and no --muscle"
             )));
         }
+        let band = self.band.as_deref().map(parse_band_level).transpose()?;
         Ok(ValidateRequest {
             cv_fit,
+            band,
             floor: self.floor,
             isometric,
             concentric,
@@ -166,6 +181,9 @@ pub(super) fn validate(args: ValidateArgs) -> Result<(), CliError> {
     }
     if req.floor {
         v.add_floor(req.isometric.as_ref(), req.concentric.as_ref());
+    }
+    if let Some(level) = req.band {
+        v.add_band(level, req.cv_fit.is_some());
     }
     write_stdout(&req.format.renderer().render(&v))
 }

@@ -10,6 +10,7 @@
 //! are different types so one cannot be passed where the other is meant.
 
 pub mod as_built;
+pub mod band;
 pub mod bladder;
 pub mod dynamics;
 pub mod equilibrium;

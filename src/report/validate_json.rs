@@ -10,6 +10,7 @@
 
 use super::ValidationFormat;
 use super::round_to as round;
+use crate::model::ModelId;
 use crate::validate::{RowResult, Validation};
 use serde_json::{Map, Value, json};
 
@@ -46,10 +47,14 @@ fn cell(text: &str) -> Value {
     }
 }
 
-fn rows(rows: &[RowResult], digits: i32) -> Value {
+/// Each row's band by model (`band_of(model, row index)`), or none.
+type BandOf<'a> = &'a dyn Fn(ModelId, usize) -> Option<(f64, f64)>;
+
+fn rows(rows: &[RowResult], digits: i32, band_of: BandOf) -> Value {
     Value::Array(
         rows.iter()
-            .map(|r| {
+            .enumerate()
+            .map(|(i, r)| {
                 let mut o = Map::new();
                 for (k, t) in &r.row.cells {
                     o.insert(k.clone(), cell(t));
@@ -69,6 +74,20 @@ fn rows(rows: &[RowResult], digits: i32) -> Value {
                     o.insert("as_built_turns".into(), json!(round(n, 4)));
                 }
                 o.insert("predicted".into(), Value::Object(pred));
+                let bands: Map<String, Value> = r
+                    .predictions
+                    .iter()
+                    .filter_map(|(id, _)| {
+                        let (lo, hi) = band_of(*id, i)?;
+                        Some((
+                            id.to_string(),
+                            json!([round(lo, digits), round(hi, digits)]),
+                        ))
+                    })
+                    .collect();
+                if !bands.is_empty() {
+                    o.insert("band".into(), Value::Object(bands));
+                }
                 if !errs.is_empty() {
                     o.insert("errors".into(), Value::Object(errs));
                 }
@@ -106,9 +125,15 @@ impl ValidationFormat for JsonFormat {
             }
             per.insert(id.to_string(), o);
         }
+        let band_of = |test: usize| {
+            move |id: ModelId, i: usize| {
+                let (_, iso, con) = v.band.as_ref()?.models.iter().find(|m| m.0 == id)?;
+                [iso, con][test].rows.get(i).copied().flatten()
+            }
+        };
         let mut out = json!({
-            "isometric": rows(&v.isometric, 2),
-            "concentric": rows(&v.concentric, 3),
+            "isometric": rows(&v.isometric, 2, &band_of(0)),
+            "concentric": rows(&v.concentric, 3, &band_of(1)),
             "summary": Value::Object(summary),
             "per_prototype": Value::Object(per),
             "thesis_conversion": "thesis_end_point_rms_n = thesis_ramp_rms_n × √3: the thesis quotes the RMS over a 0–207 kPa ramp; for an error proportional to pressure that is the end-point error / √3",
@@ -122,6 +147,21 @@ impl ValidationFormat for JsonFormat {
             let mut o = serde_json::to_value(f).expect("floor serialises");
             round_all(&mut o);
             out["floor"] = o;
+        }
+        if let Some(b) = &v.band {
+            for (id, iso, con) in &b.models {
+                let mut o = json!({
+                    "level_pct": 100.0 * b.level,
+                    "isometric": iso.coverage,
+                    "concentric": con.coverage,
+                    "isometric_held_out": iso.held_out,
+                    "concentric_held_out": con.held_out,
+                    "isometric_law": iso.law,
+                    "concentric_law": con.law,
+                });
+                round_all(&mut o);
+                out["summary"][id.as_str()]["band"] = o;
+            }
         }
         let mut s = serde_json::to_string_pretty(&out).expect("json serialises");
         s.push('\n');

@@ -104,6 +104,9 @@ impl ValidationFormat for TableFormat {
             section(&mut out, &title, &v.concentric, &conds, "cm", 2);
         }
         summary(v, &mut out);
+        if let Some(b) = &v.band {
+            band(b, &mut out);
+        }
         per_prototype(v, &mut out);
         if let Some(cv) = &v.cross_validation {
             cross_validation(cv, &mut out);
@@ -134,6 +137,60 @@ fn summary(v: &Validation, out: &mut String) {
             opt(s.concentric_mae_cm, 2),
             s.failed_rows
         );
+    }
+}
+
+/// The `--band` coverage of every model, in sample and held out, beside the error figures.
+fn band(b: &crate::validate::band::BandReport, out: &mut String) {
+    let cov = |c: &Option<crate::validate::band::Coverage>, unit: &str| {
+        c.as_ref().map_or_else(
+            || "-".to_string(),
+            |c| {
+                let pct = c
+                    .median_half_width_pct
+                    .map_or(String::new(), |p| format!(" ({p:.1} %)"));
+                format!(
+                    "{:.1} % of {} (median ±{:.2} {unit}{pct})",
+                    c.coverage_pct, c.rows, c.median_half_width
+                )
+            },
+        )
+    };
+    let _ = writeln!(
+        out,
+        "\nBand {:.0} %: share of rows whose measurement lies inside its band (in sample: the law \
+         fitted to every row; held out: fitted without the row's prototype, with --cv prototype)",
+        100.0 * b.level
+    );
+    for (id, iso, con) in &b.models {
+        let _ = writeln!(
+            out,
+            "{:<21} isometric  in sample {}",
+            id.as_str(),
+            cov(&iso.coverage, "N")
+        );
+        if iso.held_out.is_some() {
+            let _ = writeln!(
+                out,
+                "{:<21} isometric  held out  {}",
+                "",
+                cov(&iso.held_out, "N")
+            );
+        }
+        let _ = writeln!(
+            out,
+            "{:<21} concentric in sample {}",
+            "",
+            cov(&con.coverage, "cm")
+        );
+        if con.held_out.is_some() {
+            let _ = writeln!(
+                out,
+                "{:<21} concentric held out  {}",
+                "",
+                cov(&con.held_out, "cm")
+            );
+        }
     }
 }
 

@@ -21,6 +21,7 @@ use crate::model::{GaugePressure, ModelError, ModelId, Motion, Muscle};
 use crate::spec::MuscleFamily;
 use std::collections::BTreeMap;
 
+pub mod band;
 pub mod cv;
 pub mod ends;
 pub mod floor;
@@ -225,6 +226,8 @@ pub struct Validation {
     pub cross_validation: Option<cv::CrossValidation>,
     /// The error the rows leave to any model of the state (`--floor`), if asked for.
     pub floor: Option<floor::Floor>,
+    /// Every row's prediction band and the bands' coverage (`--band`), if asked for.
+    pub band: Option<band::BandReport>,
 }
 
 impl Validation {
@@ -544,6 +547,7 @@ pub(crate) fn validate_grouped(
         per_prototype,
         cross_validation: None,
         floor: None,
+        band: None,
     }
 }
 
