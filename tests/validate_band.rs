@@ -88,3 +88,57 @@ fn a_level_outside_0_to_100_percent_is_refused() {
         assert!(err.contains("--band"), "{bad}: {err}");
     }
 }
+
+/// `bpm predict --band` puts the same band round a force as `bpm validate --band` puts round
+/// the same row: both are the force-based model's law fitted to the built-in isometric table.
+#[test]
+fn predict_band_is_the_validated_band() {
+    let v = json(&["--band", "90 %", "--model", "force-based"]);
+    let out = bpm()
+        .args([
+            "predict",
+            "--data",
+            "tests/data/isometric_force.csv",
+            "--band",
+            "90 %",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (p, lo, hi) = (
+        col("predicted_force_n"),
+        col("force_lo_n"),
+        col("force_hi_n"),
+    );
+    let rows = v["isometric"].as_array().unwrap();
+    let mut n = 0;
+    for (line, row) in lines.zip(rows) {
+        let cells: Vec<f64> = line
+            .split(',')
+            .map(|c| c.parse().unwrap_or(f64::NAN))
+            .collect();
+        let b = row["band"]["force-based"].as_array().unwrap();
+        assert!(cells[lo] < cells[p] && cells[p] < cells[hi], "{line}");
+        assert!(
+            (cells[lo] - b[0].as_f64().unwrap()).abs() < 0.01,
+            "{line} vs {b:?}"
+        );
+        assert!(
+            (cells[hi] - b[1].as_f64().unwrap()).abs() < 0.01,
+            "{line} vs {b:?}"
+        );
+        n += 1;
+    }
+    assert_eq!(n, 24);
+    // Without --band the columns are not there.
+    let plain = common::bpm_stdout(&["predict", "--data", "tests/data/isometric_force.csv"]);
+    assert!(!plain.lines().next().unwrap().contains("force_lo_n"));
+}

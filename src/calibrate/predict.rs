@@ -4,14 +4,23 @@
 //! isometric force, friction opposing the inflation, clipped at zero as in the calibration: a slack
 //! muscle cannot push) and, when the table has a measured force (`force_n` or `max_force_n`),
 //! `error_pct` = 100 (predicted − measured) / measured, left empty where the measured force is
-//! empty or zero (a percentage of zero is not a number).
+//! empty or zero (a percentage of zero is not a number). With `--band LEVEL`, `force_lo_n` and
+//! `force_hi_n` follow the prediction: the band of the model's discrepancy law fitted to the
+//! built-in tables ([`crate::validate::band`]) at the row's contraction ratio. Shortcut, named:
+//! the band is the model's discrepancy on the thesis prototypes only; a calibration's parameter
+//! covariance is not carried in a muscle file, so a calibrated muscle's band does not add it.
 
 use super::table::{InputRow, parse_rows};
 use super::{CalibrateError, Family};
+use crate::model::band::Discrepancy;
 use crate::model::{GaugePressure, ModelId, Motion, Muscle};
 
 /// Name of the added prediction column.
 pub const PREDICTED_COLUMN: &str = "predicted_force_n";
+/// Name of the band's lower column (`--band`).
+pub const LOW_COLUMN: &str = "force_lo_n";
+/// Name of the band's upper column (`--band`).
+pub const HIGH_COLUMN: &str = "force_hi_n";
 /// Name of the added error column.
 pub const ERROR_COLUMN: &str = "error_pct";
 
@@ -40,6 +49,21 @@ pub fn predict_csv_in(
     source: &str,
     text: &str,
 ) -> Result<String, CalibrateError> {
+    predict_csv_banded(muscle, model, family, source, text, None)
+}
+
+/// [`predict_csv_in`] with, when `band` is given, the prediction band of every row at its
+/// level from its discrepancy law ([`Discrepancy`]): the columns `force_lo_n,force_hi_n` after
+/// the prediction, at the row's state c = L / L_y of its muscle. A muscle with a deflated
+/// length of its own is not known here, so L_y is the muscle's own fibre length.
+pub fn predict_csv_banded(
+    muscle: Option<&Muscle>,
+    model: ModelId,
+    family: Family,
+    source: &str,
+    text: &str,
+    band: Option<(f64, &Discrepancy)>,
+) -> Result<String, CalibrateError> {
     let (table, mut rows, has_force) = parse_rows(source, text, false)?;
     for r in &mut rows {
         if let Some(p) = &r.prototype {
@@ -48,6 +72,7 @@ pub fn predict_csv_in(
     }
     let mut cache: Vec<(String, Muscle)> = Vec::new();
     let mut predicted = Vec::with_capacity(rows.len());
+    let mut bands = Vec::with_capacity(rows.len());
     for r in &rows {
         let m = row_muscle(muscle, r, source, &mut cache)?;
         let f = model
@@ -65,7 +90,12 @@ pub fn predict_csv_in(
                 length_cm: r.length_m * 100.0,
                 source: e,
             })?;
-        predicted.push(f.max(0.0));
+        let f = f.max(0.0);
+        predicted.push(f);
+        if let Some((level, law)) = band {
+            let hw = law.half_width(r.length_m / m.braid.fibre_length_m, level, 0.0);
+            bands.push((f * (-hw).exp(), f * hw.exp()));
+        }
     }
     let mut w = csv::WriterBuilder::new().from_writer(Vec::new());
     let write_err = |e: csv::Error| CalibrateError::Numerical {
@@ -78,13 +108,20 @@ pub fn predict_csv_in(
         .map(|(h, _)| h.as_str())
         .collect();
     header.push(PREDICTED_COLUMN);
+    if band.is_some() {
+        header.extend([LOW_COLUMN, HIGH_COLUMN]);
+    }
     if has_force {
         header.push(ERROR_COLUMN);
     }
     w.write_record(&header).map_err(write_err)?;
-    for ((t, r), f) in table.rows.iter().zip(&rows).zip(&predicted) {
+    for (i, ((t, r), f)) in table.rows.iter().zip(&rows).zip(&predicted).enumerate() {
         let mut rec: Vec<String> = t.cells.iter().map(|(_, v)| v.clone()).collect();
         rec.push(format!("{f:.3}"));
+        if let Some((lo, hi)) = bands.get(i) {
+            rec.push(format!("{lo:.3}"));
+            rec.push(format!("{hi:.3}"));
+        }
         if has_force {
             rec.push(match r.force_n {
                 Some(y) if y != 0.0 => format!("{:.3}", 100.0 * (f - y) / y),

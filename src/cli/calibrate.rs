@@ -63,6 +63,10 @@ pub struct PredictArgs {
     /// Output CSV (default: stdout).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
+    /// Add the prediction band at this level (e.g. "90 %"): columns force_lo_n, force_hi_n,
+    /// from the model's discrepancy on the built-in thesis tables at each row's L/L_y.
+    #[arg(long, value_name = "LEVEL")]
+    pub band: Option<String>,
 }
 
 fn family(s: &str) -> Result<crate::calibrate::Family, CliError> {
@@ -158,13 +162,23 @@ pub(super) fn predict(args: PredictArgs, ctx: Ctx) -> Result<(), CliError> {
         .transpose()
         .map_err(input)?;
     let family = family(&args.family)?;
+    let band = match args.band.as_deref() {
+        None => None,
+        Some(text) => {
+            let level = super::validate::parse_band_level(text)?;
+            let law = crate::validate::band::builtin_force_law(model)
+                .map_err(|e| CliError::Internal(e.into()))?;
+            Some((level, law))
+        }
+    };
     let text = read_text(&args.data)?;
-    let out = crate::calibrate::predict_csv_in(
+    let out = crate::calibrate::predict_csv_banded(
         muscle.as_ref(),
         model,
         family,
         &args.data.display().to_string(),
         &text,
+        band.as_ref().map(|(l, d)| (*l, d)),
     )
     .map_err(calibrate_error)?;
     let inputs = data_and_muscle(&args.data, args.muscle.as_deref());

@@ -217,20 +217,21 @@ impl Validation {
     }
 }
 
-/// The force-based model's isometric discrepancy law on the built-in tables (Tables ):
-/// the band `bpm predict`, `bpm design` and the Python package put round a force.
-pub fn builtin_force_law() -> Result<Discrepancy, crate::model::ModelError> {
+/// Model `id`'s isometric discrepancy law on the built-in tables (Tables ): the band
+/// `bpm predict`, `bpm design` and the Python package put round a force.
+pub fn builtin_force_law(id: ModelId) -> Result<Discrepancy, crate::model::ModelError> {
     let (iso, _) =
         super::builtin_tables().map_err(|e| crate::model::ModelError::InvalidParameter {
             name: "built-in tables",
             value: f64::NAN,
             expected: e.to_string(),
         })?;
-    let val = super::validate(Some(&iso), None, &[ModelId::ForceBased], None);
-    let pts: Vec<(f64, f64)> = val
-        .isometric
-        .iter()
-        .filter_map(|r| residual(r, ModelId::ForceBased, Test::Isometric))
-        .collect();
-    Discrepancy::fit(&pts)
+    let val = super::validate(Some(&iso), None, &[id], None);
+    law(&val.isometric, id, Test::Isometric, |_| true).ok_or_else(|| {
+        crate::model::ModelError::InvalidParameter {
+            name: "built-in tables",
+            value: val.isometric.len() as f64,
+            expected: format!("rows on which {id} can be evaluated"),
+        }
+    })
 }
