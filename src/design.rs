@@ -197,13 +197,20 @@ impl Verdict {
     pub fn line(&self) -> String {
         match self {
             Verdict::Best(c) => format!(
-                "best: n = {}, D_o = {:.3} cm, d = {:.3} cm, {:.1} kPa, rest length {:.2} cm, force {:.1} N, score {:.6e}",
+                "best: n = {}, D_o = {:.3} cm, d = {:.3} cm, {:.1} kPa, rest length {:.2} cm, force {:.1} N{}, score {:.6e}",
                 c.turns,
                 c.d_o_m * 100.0,
                 c.end_diameter_m * 100.0,
                 c.pressure_pa / 1e3,
                 c.rest_length_m * 100.0,
                 c.force_n,
+                // Judged at a confidence: the band's pessimistic force and stroke.
+                c.force_lo_n
+                    .zip(c.stroke_lo_m)
+                    .map_or(String::new(), |(f, s)| format!(
+                        " (pessimistic {f:.1} N over {:.2} cm)",
+                        s * 100.0
+                    )),
                 c.score
             ),
             Verdict::Infeasible(why) => format!("no feasible design: {why}"),

@@ -485,3 +485,126 @@ fn broken_speed_sections() {
             .stderr(predicate::str::contains(expect));
     }
 }
+
+/// Rank 1 of a design as (header, first row) of its candidates.csv.
+fn rank_1(dir: &Path) -> (Vec<String>, Vec<String>) {
+    let csv = std::fs::read_to_string(dir.join("candidates.csv")).unwrap();
+    let mut lines = csv
+        .lines()
+        .map(|l| l.split(',').map(String::from).collect::<Vec<_>>());
+    (lines.next().unwrap(), lines.next().unwrap())
+}
+
+/// Issue 24: the arm prosthesis designed at 90 % confidence. Its rank 1 meets 1000 N over 10 cm
+/// on the band's pessimistic side (force_lo_n, stroke_lo_cm), and the report says so; the same
+/// spec without `confidence` is judged on the central prediction (no such columns, and the margin
+/// is the central force's).
+#[test]
+fn a_confidence_design_is_judged_on_the_pessimistic_side() {
+    let dir = TempDir::new("confidence");
+    let text = spec_text("arm-prosthesis.toml").replace(
+        "stroke = \"10 cm\"",
+        "stroke = \"10 cm\"\nconfidence = \"90 %\"",
+    );
+    let spec = dir.0.join("arm90.toml");
+    std::fs::write(&spec, text).unwrap();
+    for (file, out) in [
+        (spec.clone(), "conf"),
+        (
+            format!("{ROOT}/specs/arm-prosthesis.toml").into(),
+            "central",
+        ),
+    ] {
+        bpm()
+            .args(["design", "--quiet", "--out"])
+            .arg(dir.0.join(out))
+            .arg(&file)
+            .assert()
+            .success();
+    }
+    let f = |row: &[String], header: &[String], col: &str| -> f64 {
+        let i = header
+            .iter()
+            .position(|h| h == col)
+            .unwrap_or_else(|| panic!("{col}"));
+        row[i].parse().unwrap()
+    };
+    let (h, r) = rank_1(&dir.0.join("conf"));
+    let (lo, stroke_lo, force) = (
+        f(&r, &h, "force_lo_n"),
+        f(&r, &h, "stroke_lo_cm"),
+        f(&r, &h, "force_n"),
+    );
+    assert!(
+        lo >= 1000.0 * (1.0 - 1e-9) && stroke_lo >= 10.0 - 1e-6,
+        "{lo} N, {stroke_lo} cm"
+    );
+    assert!(
+        force > 1.1 * lo,
+        "the band is not empty: {force} N vs {lo} N"
+    );
+    assert!(
+        f(&r, &h, "stroke_cm") > 10.2,
+        "the judged stroke lies beyond the required one"
+    );
+    // The margin is the pessimistic force's.
+    let margin = f(&r, &h, "force_margin_pct");
+    assert!((margin - (lo - 1000.0) / 10.0).abs() < 0.01, "{margin} %");
+    let md = std::fs::read_to_string(dir.0.join("conf/report.md")).unwrap();
+    assert!(
+        md.contains("judged at 90 % confidence") && md.contains("At 90 % confidence"),
+        "{md}"
+    );
+    let html = std::fs::read_to_string(dir.0.join("conf/report.html")).unwrap();
+    assert!(html.contains("at 90 % confidence"));
+    // Without a confidence: the central prediction judges, and the columns are not there.
+    let (h0, r0) = rank_1(&dir.0.join("central"));
+    assert!(!h0.iter().any(|c| c == "force_lo_n" || c == "stroke_lo_cm"));
+    let m0 = f(&r0, &h0, "force_margin_pct");
+    assert!(
+        (m0 - (f(&r0, &h0, "force_n") - 1000.0) / 10.0).abs() < 0.01,
+        "{m0} %"
+    );
+}
+
+#[test]
+fn a_confidence_outside_0_to_100_percent_or_on_an_isometric_design_is_refused() {
+    let dir = TempDir::new("confidence-bad");
+    for (name, base, line) in [
+        (
+            "over.toml",
+            "thesis-concentric.toml",
+            "confidence = \"100 %\"",
+        ),
+        (
+            "unit.toml",
+            "thesis-concentric.toml",
+            "confidence = \"90 N\"",
+        ),
+        ("iso.toml", "thesis-isometric.toml", "confidence = \"90 %\""),
+    ] {
+        let text = spec_text(base).replace("[requirement]", &format!("[requirement]\n{line}"));
+        let path = dir.0.join(name);
+        std::fs::write(&path, text).unwrap();
+        let out = bpm()
+            .args(["design", "--quiet", "--out"])
+            .arg(dir.0.join("o"))
+            .arg(&path)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{name}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        // file:line:col of the key's value (the line after [requirement]).
+        let line = 1
+            + spec_text(base)
+                .lines()
+                .position(|l| l == "[requirement]")
+                .unwrap()
+            + 1;
+        assert!(
+            err.contains(&format!("{name}:{line}:")) && err.contains("requirement.confidence"),
+            "{name}: {err}"
+        );
+        assert!(!dir.0.join("o").exists(), "{name}");
+    }
+}

@@ -501,3 +501,32 @@ fn a_sealed_folded_bladder_is_compressed_alike_in_both_evaluations() {
     );
     assert!(held - c.force_n > 0.1, "{} vs {held}", c.force_n);
 }
+
+/// `[requirement] confidence` judges force and stroke on the band's pessimistic side in both
+/// evaluations alike: the thesis criterion bit for bit, the full-stroke criterion (whose judged
+/// end lies the stroke band's width beyond the required end) within the tolerance.
+#[test]
+fn a_confident_design_is_judged_alike_in_both_evaluations() {
+    let confident =
+        |text: &str| text.replace("[requirement]", "[requirement]\nconfidence = \"90 %\"");
+    let thesis = confident(&spec_file("specs/thesis-concentric.toml"));
+    assert_bit_identical(&thesis, "thesis-concentric.toml at 90 %");
+    let arm = confident(&spec_file("specs/arm-prosthesis.toml"));
+    let s = parse(&arm);
+    let fast = sweep::run(&s, Shard::ALL, &|_| {});
+    let direct = reference::run(&s, Shard::ALL);
+    assert!(fast.feasible > 0);
+    assert_close_states(&fast, &direct, "arm-prosthesis.toml at 90 %");
+    // Fewer candidates meet the requirement on the pessimistic side than on the central one.
+    let central = sweep::run(
+        &parse(&spec_file("specs/arm-prosthesis.toml")),
+        Shard::ALL,
+        &|_| {},
+    );
+    assert!(
+        fast.feasible < central.feasible,
+        "{} vs {}",
+        fast.feasible,
+        central.feasible
+    );
+}

@@ -341,7 +341,7 @@ fn a_calibrated_cone_predicts_the_same_in_validate_as_in_predict() {
 
 /// Concentric rows of a group of several builds use the turns their deflated lengths give
 /// (`model::as_built`); a build alone in its group (n2_D1.9_E1.6) and every isometric row keep the
-/// code's n. n1_D1.9_E1.3 under 2.3 kg: 16.5 cm against the group's mean L₀/L_y 0.93046 gives
+/// code's n. n1_D1.9_E1.3 under 2.3 kg: 16.5 cm against the group's mean L₀/L_y 0.93047 gives
 /// 1.0161 turns (hand-worked in `src/model/as_built.rs`).
 #[test]
 fn concentric_rows_say_which_turns_they_used() {

@@ -35,14 +35,14 @@ mod tests {
     use approx::assert_relative_eq;
 
     /// n1_D1.9_E1.3 under 2.3 kg (Table A-1): L₀ = 16.5 cm against L_y = π · 1.9 / sin 20° =
-    /// 17.4525 cm, ratio 0.94542; n2 32.1 / 34.9050 = 0.91964, n3 48.5 / 52.3575 = 0.92632; mean
-    /// 0.93046. n1 as built: 0.94542 / 0.93046 = 1.01608 turns, L_y = 17.733 cm.
+    /// 17.4523 cm, ratio 0.94544; n2 32.1 / 34.9045 = 0.91965, n3 48.5 / 52.3568 = 0.92634; mean
+    /// 0.93047. n1 as built: 0.94544 / 0.93047 = 1.01608 turns, L_y = 17.733 cm.
     #[test]
     fn the_one_turn_build_is_longer_than_its_code() {
         let ly = |n: f64| fibre_length(n, 1.9);
         let ratios = [16.5 / ly(1.0), 32.1 / ly(2.0), 48.5 / ly(3.0)];
         let mean = ratios.iter().sum::<f64>() / 3.0;
-        assert_relative_eq!(mean, 0.93046, epsilon = 1e-5);
+        assert_relative_eq!(mean, 0.93047, epsilon = 1e-5);
         let n1 = as_built_turns(1.0, ratios[0], mean);
         assert_relative_eq!(n1, 1.01608, epsilon = 1e-5);
         assert_relative_eq!(fibre_length(n1, 1.9), 17.733, epsilon = 1e-3);
@@ -50,7 +50,8 @@ mod tests {
         for (i, r) in ratios.iter().enumerate() {
             let n = (i + 1) as f64;
             let l0 = r * ly(n);
-            assert_relative_eq!(l0 / fibre_length(as_built_turns(n, *r, mean), 1.9), mean);
+            let built = fibre_length(as_built_turns(n, *r, mean), 1.9);
+            assert_relative_eq!(l0 / built, mean, epsilon = 1e-12);
         }
     }
 }

@@ -14,9 +14,18 @@ fn opt(x: Option<f64>, scale: f64, digits: usize) -> String {
     x.map_or_else(String::new, |v| format!("{:.digits$}", v * scale))
 }
 
-/// Candidates as CSV, ranked from 1.
+/// The columns a design with `[requirement] confidence` adds after [`HEADER`]: the band's
+/// pessimistic force and stroke, which the candidates were judged by.
+pub const CONFIDENCE_COLUMNS: &str = ",force_lo_n,stroke_lo_cm";
+
+/// Candidates as CSV, ranked from 1 (with [`CONFIDENCE_COLUMNS`] when they were judged at a
+/// confidence).
 pub fn render(cands: &[Candidate]) -> String {
+    let confident = cands.iter().any(|c| c.force_lo_n.is_some());
     let mut out = String::from(HEADER);
+    if confident {
+        out.push_str(CONFIDENCE_COLUMNS);
+    }
     out.push('\n');
     for (i, c) in cands.iter().enumerate() {
         let _ = writeln!(
@@ -44,6 +53,15 @@ pub fn render(cands: &[Candidate]) -> String {
             opt(c.sim_velocity_m_s, 100.0, 3),
             opt(c.sim_stroke_time_s, 1.0, 3),
         );
+        if confident {
+            out.pop();
+            let _ = writeln!(
+                out,
+                ",{},{}",
+                opt(c.force_lo_n, 1.0, 2),
+                opt(c.stroke_lo_m, 100.0, 3)
+            );
+        }
     }
     out
 }

@@ -12,7 +12,7 @@ fn opt(x: Option<f64>, scale: f64, digits: i32) -> Value {
 
 /// A candidate as a JSON object in the units of `candidates.csv`.
 pub fn candidate(c: &Candidate) -> Value {
-    json!({
+    let mut v = json!({
         "d_o_cm": r(c.d_o_m * 100.0, 4),
         "n": c.turns,
         "pressure_kpa": r(c.pressure_pa / 1e3, 2),
@@ -33,7 +33,13 @@ pub fn candidate(c: &Candidate) -> Value {
         "score": c.score,
         "sim_peak_velocity_cm_per_s": opt(c.sim_velocity_m_s, 100.0, 3),
         "sim_stroke_time_s": opt(c.sim_stroke_time_s, 1.0, 3),
-    })
+    });
+    // Judged at a confidence: the band's pessimistic force and stroke.
+    if c.force_lo_n.is_some() {
+        v["force_lo_n"] = opt(c.force_lo_n, 1.0, 2);
+        v["stroke_lo_cm"] = opt(c.stroke_lo_m, 100.0, 3);
+    }
+    v
 }
 
 /// Run facts that differ between runs (and are the only such values in the outputs).

@@ -149,8 +149,14 @@ pub(crate) fn requirement(spec: &DesignSpec) -> String {
                     rest_angle.to_degrees()
                 ),
             };
+            let conf = spec.confidence.map_or(String::new(), |l| {
+                format!(
+                    ", judged at {:.0} % confidence (the pessimistic side of the prediction band)",
+                    l * 100.0
+                )
+            });
             format!(
-                "pull {} over {} ({crit})",
+                "pull {} over {} ({crit}){conf}",
                 q(force_n, Dimension::Force),
                 q(stroke_m, Dimension::Length)
             )
@@ -450,6 +456,26 @@ fn best_section(spec: &DesignSpec, st: &SweepState, ranked: &[Candidate], out: &
     thesis_physics_note(spec, best, out);
 }
 
+/// The confidence a candidate was judged at and its margin at its worst point, on the band's
+/// pessimistic side (`None` without `[requirement] confidence`).
+pub(crate) fn confidence_reading(spec: &DesignSpec, c: &Candidate) -> Option<String> {
+    let level = spec.confidence?;
+    let (lo, stroke_lo) = (c.force_lo_n?, c.stroke_lo_m?);
+    let worst = match spec.criterion {
+        Criterion::Thesis => "at θ = 30°",
+        Criterion::FullStroke { .. } => "at the end of the stroke",
+    };
+    Some(format!(
+        "At {:.0} % confidence (the pessimistic side of the force-based model's prediction band \
+         on the thesis tables, `bpm validate --band`) it gives at least {} {worst}, {:+.1} % over \
+         the requirement, and contracts at least {}.",
+        level * 100.0,
+        q(lo, Dimension::Force),
+        c.force_margin * 100.0,
+        q(stroke_lo, Dimension::Length)
+    ))
+}
+
 /// What the best candidate delivers: its force over the stroke, or its sealed operating point.
 fn best_reading(spec: &DesignSpec, best: &Candidate, out: &mut String) {
     match spec.mode {
@@ -465,6 +491,9 @@ fn best_reading(spec: &DesignSpec, best: &Candidate, out: &mut String) {
                 q(best.stroke_m.unwrap_or(0.0), Dimension::Length),
                 q(best.max_diameter_m, Dimension::Length)
             );
+            if let Some(text) = confidence_reading(spec, best) {
+                let _ = writeln!(out, "{text}\n");
+            }
         }
         Mode::Isometric { .. } => {
             let _ = writeln!(

@@ -282,6 +282,10 @@ pub struct DesignSpec {
     pub force_motion: Motion,
     /// Optional speed requirement (concentric).
     pub speed: Option<Speed>,
+    /// `[requirement] confidence`: the level (a fraction, 0.9 for "90 %") of the prediction band
+    /// whose pessimistic side judges force and stroke ([`crate::validate::band`]); `None` judges
+    /// the central prediction.
+    pub confidence: Option<f64>,
     /// The spec text, for the report.
     pub text: String,
 }

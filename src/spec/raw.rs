@@ -47,6 +47,7 @@ pub(super) struct RawRequirement {
     pub stroke: Option<Sv>,
     pub stiffness: Option<Sv>,
     pub stiffness_tolerance: Option<Sv>,
+    pub confidence: Option<Sv>,
 }
 
 #[derive(Debug, Default, Deserialize)]

@@ -38,7 +38,9 @@ impl Validator<'_> {
         let name = self.name(&raw)?;
         let speed = self.speed(&raw, &mode, physics)?;
         let export = self.export_formats(&raw)?;
+        let confidence = self.confidence(&raw, &mode, physics)?;
         Ok(DesignSpec {
+            confidence,
             export,
             speed,
             name,
@@ -107,6 +109,39 @@ impl Validator<'_> {
             force_n,
             stroke_m: stroke,
         })
+    }
+
+    /// `[requirement] confidence`: a level strictly between 0 and 100 %, for the validated
+    /// physics of a concentric design (the bands are the force-based model's, and an isometric
+    /// design's sealed stiffness has no band yet).
+    fn confidence(
+        &self,
+        raw: &RawSpec,
+        mode: &Mode,
+        physics: Physics,
+    ) -> Result<Option<f64>, SpecError> {
+        let Some(v) = &raw.requirement.confidence else {
+            return Ok(None);
+        };
+        let level = self.quantity("requirement.confidence", v, Dimension::Ratio)?;
+        if !(level > 0.0 && level < 1.0) {
+            return Err(self.err(
+                v.span(),
+                "requirement.confidence: must lie strictly between 0 % and 100 %, e.g. \
+                 confidence = \"90 %\""
+                    .to_string(),
+            ));
+        }
+        if physics == Physics::Thesis || !matches!(mode, Mode::Concentric { .. }) {
+            return Err(self.err(
+                v.span(),
+                "requirement.confidence: the prediction band is the validated force-based \
+                 model's and judges concentric designs; remove it, or use mode = \"concentric\" \
+                 with the default physics"
+                    .to_string(),
+            ));
+        }
+        Ok(Some(level))
     }
 
     /// `[requirement]` in isometric mode: the stiffness and its tolerance, and no stroke.

@@ -63,6 +63,14 @@ pub struct Candidate {
     pub force_min_n: Option<f64>,
     /// Largest force over the stroke or operating range, N.
     pub force_max_n: Option<f64>,
+    /// The judged force on the pessimistic side of the prediction band at the spec's
+    /// confidence, N (`None` without `[requirement] confidence`); judged instead of `force_n`.
+    #[serde(default)]
+    pub force_lo_n: Option<f64>,
+    /// The stroke on the pessimistic side of the band, m (concentric with confidence; judged
+    /// instead of `stroke_m`).
+    #[serde(default)]
+    pub stroke_lo_m: Option<f64>,
     /// Stiffness at the operating length, N/m (isometric).
     pub stiffness_n_per_m: Option<f64>,
     /// Gauge pressure at the operating length, Pa (isometric; rises as the sealed muscle is stretched).

@@ -11,7 +11,7 @@
 //! [`eval`]: super::eval
 
 use super::candidate::Candidate;
-use super::eval::{base, finish, free_air};
+use super::eval::{base, finish, free_air, pessimism};
 use super::{Shard, SweepState};
 use crate::model::bladder::Inflation;
 use crate::model::force::{ForceBased, Motion, Prepared};
@@ -29,6 +29,13 @@ pub(crate) struct Stroke {
     pub at_rest: Prepared,
     pub at_end: Prepared,
     pub stroke_m: f64,
+    /// Length of the shape the force is judged at, m (30° for the thesis criterion, the end of
+    /// the stroke for full-stroke): its state sets the force band.
+    pub judged_length_m: f64,
+    /// Length of the end state the stroke band is taken at, m: the end of the stroke, or with a
+    /// confidence under the full-stroke criterion the end of the required stroke (the judged end
+    /// then lies the band's width further).
+    pub band_end_length_m: f64,
 }
 
 fn concentric_shapes(spec: &DesignSpec, m: &Muscle) -> Result<Stroke, ModelError> {
@@ -46,34 +53,53 @@ fn concentric_shapes(spec: &DesignSpec, m: &Muscle) -> Result<Stroke, ModelError
                 at_rest: ForceBased::prepare(m, rest),
                 at_end: ForceBased::prepare_after(m, end, &inflation),
                 stroke_m: rest.length_m - end.length_m,
+                judged_length_m: mid.length_m,
+                band_end_length_m: end.length_m,
             })
         }
         (Criterion::FullStroke { rest_angle }, Mode::Concentric { stroke_m, .. }) => {
-            let rest = geometry::frustum_shape(m, rest_angle)?;
-            let range = geometry::frustum_angle_range(m)?;
-            let shortest = geometry::frustum_shape(m, range.1)?.length_m;
-            let target = rest.length_m - stroke_m;
-            // A stroke longer than the braid can give ends at the shortest reachable length.
-            let end_angle = if target <= shortest {
-                range.1
-            } else {
-                geometry::frustum_angle_at_length_within(m, target, range)?
-            };
-            let end = geometry::frustum_shape(m, end_angle)?;
-            let at_end = ForceBased::prepare_after(m, end, &Inflation::new(m, rest.length_m));
-            Ok(Stroke {
-                rest,
-                end,
-                judged: at_end,
-                at_rest: ForceBased::prepare(m, rest),
-                at_end,
-                stroke_m: rest.length_m - end.length_m,
-            })
+            let required = full_stroke_shapes(m, rest_angle, *stroke_m)?;
+            if spec.confidence.is_none() {
+                return Ok(required);
+            }
+            // Confident: the judged end lies the stroke band's width beyond the required end.
+            let ly = m.braid.fibre_length_m;
+            let (_, w) = pessimism(spec, 0.0, required.end.length_m / ly);
+            let mut s = full_stroke_shapes(m, rest_angle, stroke_m + w)?;
+            s.band_end_length_m = required.end.length_m;
+            Ok(s)
         }
         (Criterion::FullStroke { .. }, Mode::Isometric { .. }) => {
             unreachable!("isometric cells use eval_isometric")
         }
     }
+}
+
+/// The full-stroke shapes: rest at `rest_angle`, end `stroke_m` shorter (or at the shortest
+/// reachable length).
+fn full_stroke_shapes(m: &Muscle, rest_angle: f64, stroke_m: f64) -> Result<Stroke, ModelError> {
+    let rest = geometry::frustum_shape(m, rest_angle)?;
+    let range = geometry::frustum_angle_range(m)?;
+    let shortest = geometry::frustum_shape(m, range.1)?.length_m;
+    let target = rest.length_m - stroke_m;
+    // A stroke longer than the braid can give ends at the shortest reachable length.
+    let end_angle = if target <= shortest {
+        range.1
+    } else {
+        geometry::frustum_angle_at_length_within(m, target, range)?
+    };
+    let end = geometry::frustum_shape(m, end_angle)?;
+    let at_end = ForceBased::prepare_after(m, end, &Inflation::new(m, rest.length_m));
+    Ok(Stroke {
+        rest,
+        end,
+        judged: at_end,
+        at_rest: ForceBased::prepare(m, rest),
+        at_end,
+        stroke_m: rest.length_m - end.length_m,
+        judged_length_m: end.length_m,
+        band_end_length_m: end.length_m,
+    })
 }
 
 /// Evaluate every pressure of cell `cell`; `sink` receives each candidate. An `Err` means the
@@ -99,6 +125,12 @@ pub fn eval_cell(
                 c.contracted_length_m = Some(s.end.length_m);
                 c.stroke_m = Some(s.stroke_m);
                 c.force_n = s.judged.force(p, motion);
+                if spec.confidence.is_some() {
+                    let ly = m.braid.fibre_length_m;
+                    let (k, w) = pessimism(spec, s.judged_length_m / ly, s.band_end_length_m / ly);
+                    c.force_lo_n = Some(c.force_n * k);
+                    c.stroke_lo_m = Some(s.stroke_m - w);
+                }
                 c.force_max_n = Some(s.at_rest.force(p, motion));
                 c.force_min_n = Some(s.at_end.force(p, motion));
                 c.max_diameter_m = s.end.diameter_m.max(s.rest.diameter_m) + m.braid.thickness_m;

@@ -235,3 +235,23 @@ pub fn builtin_force_law(id: ModelId) -> Result<Discrepancy, crate::model::Model
         }
     })
 }
+
+/// The laws a design with `[requirement] confidence` is judged by: the force-based model's
+/// isometric law (force) and concentric law (contraction, cm), both fitted to the built-in
+/// tables. Fitted once per process (the same numbers every time: deterministic).
+pub fn design_laws() -> Result<&'static (Discrepancy, Discrepancy), String> {
+    static LAWS: std::sync::OnceLock<Result<(Discrepancy, Discrepancy), String>> =
+        std::sync::OnceLock::new();
+    LAWS.get_or_init(|| {
+        let (iso, con) = super::builtin_tables().map_err(|e| e.to_string())?;
+        let id = ModelId::ForceBased;
+        let val = super::validate(Some(&iso), Some(&con), &[id], None);
+        let force = law(&val.isometric, id, Test::Isometric, |_| true);
+        let stroke = law(&val.concentric, id, Test::Concentric, |_| true);
+        force
+            .zip(stroke)
+            .ok_or_else(|| "the built-in tables gave no discrepancy law".to_string())
+    })
+    .as_ref()
+    .map_err(Clone::clone)
+}

@@ -410,6 +410,21 @@ fn verdict_section(
             if let Some(k) = c.stiffness_n_per_m {
                 figures.push(("stiffness", q(k, Dimension::Stiffness)));
             }
+            // Judged at a confidence: the band's pessimistic force and stroke, and the margin
+            // is theirs.
+            if let (Some(level), Some(lo)) = (spec.confidence, c.force_lo_n) {
+                let at = format!(" at {:.0} % confidence", level * 100.0);
+                figures.push((
+                    "force, pessimistic",
+                    format!("{}{at}", q(lo, Dimension::Force)),
+                ));
+                if let Some(s) = c.stroke_lo_m {
+                    figures.push((
+                        "stroke, pessimistic",
+                        format!("{}{at}", q(s, Dimension::Length)),
+                    ));
+                }
+            }
             figures.push(("margin", format!("{:+.1} %", c.force_margin * 100.0)));
             figures.push(("air per stroke", format!("{:.3} L", c.air_m3 * 1e3)));
             figures.push(("largest diameter", q(c.max_diameter_m, Dimension::Length)));

@@ -3,8 +3,8 @@
 //! allocate nothing and admit only what a kept list wants. See [`eval`](super) for the criteria.
 
 use super::{
-    BOUND, Judged, air_numerator, base, finish, free_air, misses_of, other_margin, relative,
-    short_of,
+    BOUND, Judged, air_numerator, base, finish, free_air, misses_of, other_margin, pessimism,
+    relative, short_of,
 };
 use crate::model::Muscle;
 use crate::model::bladder::Inflation;
@@ -31,6 +31,8 @@ pub(super) fn thesis_stroke(plan: &Plan, m: &Muscle) -> Option<Stroke> {
         at_rest: ForceBased::prepare_at(m, rest, r, cos_end),
         at_end: ForceBased::prepare_at_after(m, end, e, cos_end, &inflation),
         stroke_m: rest.length_m - end.length_m,
+        judged_length_m: mid.length_m,
+        band_end_length_m: end.length_m,
     })
 }
 
@@ -79,6 +81,8 @@ pub(super) fn full_stroke(
         at_rest: ForceBased::prepare_at(m, rest, rest_at, cos_end),
         at_end,
         stroke_m: rest.length_m - end.length_m,
+        judged_length_m: end.length_m,
+        band_end_length_m: end.length_m,
     })
 }
 
@@ -98,7 +102,13 @@ pub(super) fn concentric(plan: &Plan, cell: u64, m: &Muscle, s: &Stroke, sink: &
     let f_req = spec.mode.force_n();
     let rest_m = s.rest.length_m;
     let end_m = s.end.length_m;
+    // The band's pessimistic side (1 and 0 without a confidence: judged as before).
+    let ly = m.braid.fibre_length_m;
+    let confident = spec.confidence.is_some();
+    let (force_factor, stroke_cut) =
+        pessimism(spec, s.judged_length_m / ly, s.band_end_length_m / ly);
     let stroke = s.stroke_m;
+    let judged_stroke = stroke - stroke_cut;
     let max_d = s.end.diameter_m.max(s.rest.diameter_m) + m.braid.thickness_m;
     let (v0, v1) = (s.rest.gas_volume_m3, s.end.gas_volume_m3);
     let cell_finite =
@@ -112,7 +122,7 @@ pub(super) fn concentric(plan: &Plan, cell: u64, m: &Muscle, s: &Stroke, sink: &
         rest_length_m: rest_m,
         max_diameter_m: max_d,
         air_m3: 0.0,
-        stroke_m: stroke,
+        stroke_m: judged_stroke,
         stiffness_n_per_m: 0.0,
         finite: true,
     };
@@ -132,6 +142,10 @@ pub(super) fn concentric(plan: &Plan, cell: u64, m: &Muscle, s: &Stroke, sink: &
         c.force_n = force_n;
         c.force_max_n = Some(s.at_rest.force(p, motion));
         c.force_min_n = Some(s.at_end.force(p, motion));
+        if confident {
+            c.force_lo_n = Some(force_n * force_factor);
+            c.stroke_lo_m = Some(judged_stroke);
+        }
         c.max_diameter_m = max_d;
         c.air_m3 = free_air(v0, v1, p);
         finish(spec, &mut c);
@@ -155,6 +169,7 @@ pub(super) fn concentric(plan: &Plan, cell: u64, m: &Muscle, s: &Stroke, sink: &
     // Blocks of pressures: first every number of the block without a branch (structure of
     // arrays, so the compiler can use SIMD), then the sink takes the block at once.
     let cell_part = CellPart {
+        force_factor,
         f_req,
         motion,
         rest_m,
@@ -174,6 +189,9 @@ pub(super) fn concentric(plan: &Plan, cell: u64, m: &Muscle, s: &Stroke, sink: &
 
 /// What a concentric cell's blocks share.
 struct CellPart {
+    /// e^(−z σ_F) of the confidence band (1 without one): the judged force is the central one
+    /// times this.
+    force_factor: f64,
     f_req: f64,
     motion: Motion,
     rest_m: f64,
@@ -213,6 +231,7 @@ fn concentric_blocks(
     let spec = plan.spec();
     let np = spec.grid.pressure_pa.len() as u64;
     let CellPart {
+        force_factor,
         f_req,
         motion,
         rest_m,
@@ -247,8 +266,9 @@ fn concentric_blocks(
         for k in 0..len {
             let (p, root) = (ps[k], roots[k]);
             let force_n = s.judged.force_with_root(p, root, motion);
-            let force_miss = short_of(f_req, force_n);
-            let force_margin = (force_n - f_req) / f_req;
+            let judged = force_n * force_factor;
+            let force_miss = short_of(f_req, judged);
+            let force_margin = (judged - f_req) / f_req;
             b.force[k] = force_n;
             let feasible = (force_miss == 0.0) & (p_miss[k] == 0.0) & cell_feasible;
             b.feasible[k] = feasible;

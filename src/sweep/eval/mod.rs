@@ -251,14 +251,14 @@ pub fn finish(spec: &DesignSpec, c: &mut Candidate) {
     let j = judge(
         spec,
         &Judged {
-            force_n: c.force_n,
+            force_n: c.force_lo_n.unwrap_or(c.force_n),
             pressure_pa: c.pressure_pa,
             limited_pressure_pa: c.operating_pressure_pa.unwrap_or(c.pressure_pa),
             limited_length_m: c.rest_length_m.max(c.operating_length_m.unwrap_or(0.0)),
             rest_length_m: c.rest_length_m,
             max_diameter_m: c.max_diameter_m,
             air_m3: c.air_m3,
-            stroke_m: c.stroke_m.unwrap_or(0.0),
+            stroke_m: c.stroke_lo_m.or(c.stroke_m).unwrap_or(0.0),
             stiffness_n_per_m: c.stiffness_n_per_m.unwrap_or(0.0),
             finite: c.judged_finite(),
         },
@@ -268,6 +268,27 @@ pub fn finish(spec: &DesignSpec, c: &mut Candidate) {
     c.margin = j.margin;
     c.shortfall = j.shortfall;
     c.score = j.score;
+}
+
+/// The pessimistic side of a concentric candidate's prediction band at the spec's confidence
+/// ([`crate::validate::band::design_laws`]): (force factor e^(−z σ_F(c_j)), stroke reduction
+/// z σ_s(c_e) in m), with c_j = L_judged / L_y the state the force is judged at and
+/// c_e = L_end / L_y the stroke's end state (the force-based model's laws of ln F and of the
+/// contraction in cm). (1, 0) without confidence, so a spec without it is judged exactly as
+/// before; NaN (an invalid candidate) if the laws could not be fitted, which the design
+/// refuses before it sweeps.
+#[inline]
+pub(crate) fn pessimism(spec: &DesignSpec, judged_c: f64, end_c: f64) -> (f64, f64) {
+    let Some(level) = spec.confidence else {
+        return (1.0, 0.0);
+    };
+    match crate::validate::band::design_laws() {
+        Ok((force, stroke)) => (
+            (-force.half_width(judged_c, level, 0.0)).exp(),
+            stroke.half_width(end_c, level, 0.0) / 100.0,
+        ),
+        Err(_) => (f64::NAN, f64::NAN),
+    }
 }
 
 /// A candidate with the cell's design variables and placeholders for the rest.
@@ -286,6 +307,8 @@ pub(crate) fn base(index: u64, turns: f64, d_o: f64, ratio: f64, p: f64) -> Cand
         force_n: 0.0,
         force_min_n: None,
         force_max_n: None,
+        force_lo_n: None,
+        stroke_lo_m: None,
         stiffness_n_per_m: None,
         operating_pressure_pa: None,
         max_diameter_m: 0.0,
@@ -316,6 +339,18 @@ pub fn eval_cell(plan: &Plan, cell: u64, sink: &mut impl Sink) -> Result<(), Mod
             .is_some(),
         (Criterion::FullStroke { rest_angle }, Mode::Concentric { stroke_m, .. }) => {
             full_stroke(plan, cell, &m, rest_angle, *stroke_m)
+                .and_then(|required| {
+                    if spec.confidence.is_none() {
+                        return Some(required);
+                    }
+                    // Confident: the judged end lies the stroke band's width beyond the
+                    // required end, as in the direct evaluation.
+                    let ly = m.braid.fibre_length_m;
+                    let (_, w) = pessimism(spec, 0.0, required.end.length_m / ly);
+                    let mut s = full_stroke(plan, cell, &m, rest_angle, stroke_m + w)?;
+                    s.band_end_length_m = required.end.length_m;
+                    Some(s)
+                })
                 .map(|s| concentric(plan, cell, &m, &s, sink))
                 .is_some()
         }
