@@ -96,7 +96,7 @@ use params::{apply, apply_shared};
 pub use predict::{ERROR_COLUMN, PREDICTED_COLUMN, predict_csv, predict_csv_in};
 pub use start::{
     COMMERCIAL_BLADDER_THICKNESS_M, DEFAULT_BLADDER_M, Family, Prototype, TUBE_COVER_M,
-    TUBE_INNER_LAYER_M, commercial_start, commercial_tube_start,
+    TUBE_INNER_LAYER_M, commercial_start, commercial_tube_start, commercial_tube_start_reaching,
 };
 use stats::{Statistics, per_length, statistics};
 pub use table::{CalibrationData, Point};
@@ -413,12 +413,15 @@ fn groups(data: &CalibrationData, req: &CalibrationRequest) -> Result<Vec<Group>
         let g = match out.iter_mut().position(|g| g.key == key) {
             Some(j) => &mut out[j],
             None => {
-                let base = proto.muscle().map_err(|source| CalibrateError::Prototype {
-                    file: file.clone(),
-                    row: p.row,
-                    prototype: key.clone(),
-                    source,
-                })?;
+                // The starting muscle reaches every row of its prototype (a pre-stretched tube).
+                let base = proto
+                    .muscle_reaching(longest_row_m(data, &key))
+                    .map_err(|source| CalibrateError::Prototype {
+                        file: file.clone(),
+                        row: p.row,
+                        prototype: key.clone(),
+                        source,
+                    })?;
                 out.push(Group {
                     key,
                     base,
@@ -432,6 +435,14 @@ fn groups(data: &CalibrationData, req: &CalibrationRequest) -> Result<Vec<Group>
         g.pts.push((p.length_m, p.pressure_pa));
     }
     Ok(out)
+}
+
+/// The longest row of the prototype with key `key`, m (0 if it has none).
+fn longest_row_m(data: &CalibrationData, key: &str) -> f64 {
+    data.points
+        .iter()
+        .filter(|p| p.prototype.as_ref().is_some_and(|q| q.key() == key))
+        .fold(0.0f64, |l, p| l.max(p.length_m))
 }
 
 /// Predictions of every point with parameter values `x`, in data order.
@@ -819,6 +830,32 @@ mod tests {
             f.bladder.law.stress_pa(0.5),
             2.0 * m.bladder.law.stress_pa(0.5)
         );
+    }
+
+    #[test]
+    fn a_tube_start_reaches_its_longest_row() {
+        // Rows to 1.05 × the nominal length (a pre-stretched muscle): the start reaches them,
+        // the wall stays unstressed at the nominal length with its fibre layer at ID + 2 t_i,
+        // and without longer rows the start is the nominal one, bit for bit.
+        let (ln, id) = (0.25, 0.010);
+        let nominal = commercial_tube_start(ln, id, None).unwrap();
+        assert_eq!(
+            commercial_tube_start_reaching(ln, id, None, ln).unwrap(),
+            nominal
+        );
+        assert!(
+            crate::model::geometry::frustum_length_range(&nominal)
+                .unwrap()
+                .1
+                < 1.05 * ln
+        );
+        let m = commercial_tube_start_reaching(ln, id, None, 1.05 * ln).unwrap();
+        let (_, hi) = crate::model::geometry::frustum_length_range(&m).unwrap();
+        assert!(hi > 1.05 * ln, "reaches {hi} m");
+        let w = m.wall.as_ref().unwrap();
+        assert_eq!(w.rest_length_m, ln);
+        let d_rest = id + 2.0 * TUBE_INNER_LAYER_M;
+        assert!((w.rest_diameter_m(&m.braid) - d_rest).abs() < 1e-12);
     }
 
     #[test]

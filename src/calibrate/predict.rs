@@ -49,7 +49,7 @@ pub fn predict_csv_in(
     let mut cache: Vec<(String, Muscle)> = Vec::new();
     let mut predicted = Vec::with_capacity(rows.len());
     for r in &rows {
-        let m = row_muscle(muscle, r, source, &mut cache)?;
+        let m = row_muscle(muscle, r, &rows, source, &mut cache)?;
         let f = model
             .model()
             .force_at_length(
@@ -100,9 +100,12 @@ pub fn predict_csv_in(
     Ok(String::from_utf8(bytes).expect("CSV of UTF-8 cells is UTF-8"))
 }
 
+/// The muscle of row `r`: `muscle`, or the starting muscle of its prototype columns, built (as
+/// `bpm calibrate` does) to reach the longest of the `rows` of that prototype.
 fn row_muscle(
     muscle: Option<&Muscle>,
     r: &InputRow,
+    rows: &[InputRow],
     source: &str,
     cache: &mut Vec<(String, Muscle)>,
 ) -> Result<Muscle, CalibrateError> {
@@ -118,12 +121,18 @@ fn row_muscle(
     if let Some((_, m)) = cache.iter().find(|(k, _)| *k == key) {
         return Ok(m.clone());
     }
-    let m = p.muscle().map_err(|e| CalibrateError::Prototype {
-        file: source.to_string(),
-        row: r.row,
-        prototype: key.clone(),
-        source: e,
-    })?;
+    let longest = rows
+        .iter()
+        .filter(|q| q.prototype.as_ref().is_some_and(|q| q.key() == key))
+        .fold(0.0f64, |l, q| l.max(q.length_m));
+    let m = p
+        .muscle_reaching(longest)
+        .map_err(|e| CalibrateError::Prototype {
+            file: source.to_string(),
+            row: r.row,
+            prototype: key.clone(),
+            source: e,
+        })?;
     cache.push((key, m.clone()));
     Ok(m)
 }

@@ -64,28 +64,62 @@ pub const TUBE_INNER_LAYER_M: f64 = 1.0e-3;
 pub const TUBE_COVER_M: f64 = 1.0e-3;
 
 /// The starting muscle of a commercial muscle of the `tube` family (fibres embedded in a thick
-/// elastomer wall, [`Wall`]) known by its nominal length and bore (m).
-///
-/// The fibre layer lies [`TUBE_INNER_LAYER_M`] outside the bore, D_o = ID + 2 t_i at θ_o = 20°
-/// at the nominal length, which fixes the turns n = L_o tan θ_o / (π D_o) as in
-/// [`commercial_start`]; the wall is unstressed there (rest length = nominal length, so θ_r =
-/// θ_o), covered by [`TUBE_COVER_M`] of rubber, Mooney–Rivlin chloroprene
-/// ([`CHLOROPRENE_C10_PA`], [`CHLOROPRENE_C01_PA`]). The fibres are a layer inside the wall
-/// (braid wall t_f = 0) and do not rub (friction 0, Festo: "no mechanical parts moving against one
-/// another"). The `[bladder]` section keeps only the gas volume: its thickness is the inner
-/// layer, so the bore of the geometry's gas volume (D − 2 t_b) is the tube's at rest. The band
-/// count (jamming angles, 4-10) is the PET preset's, a braid property the embedded net shares
-/// only approximately; it bounds the reachable lengths, not the force. The end fixture defaults
-/// to the fibre layer's diameter (the tube clamped as made).
+/// elastomer wall, [`Wall`]) known by its nominal length and bore (m), for rows no longer than
+/// the nominal length: [`commercial_tube_start_reaching`] with the nominal length as the longest.
 pub fn commercial_tube_start(
     nominal_length_m: f64,
     inner_diameter_m: f64,
     end_m: Option<f64>,
 ) -> Result<Muscle, ModelError> {
+    commercial_tube_start_reaching(nominal_length_m, inner_diameter_m, end_m, nominal_length_m)
+}
+
+/// The starting muscle of a commercial muscle of the `tube` family (fibres embedded in a thick
+/// elastomer wall, [`Wall`]) known by its nominal length and bore (m), whose longest row is
+/// `longest_m` long.
+///
+/// The wall is unstressed at the nominal length (rest length = nominal length, at braid angle
+/// θ_r), with its fibre layer [`TUBE_INNER_LAYER_M`] outside the bore, D_r = ID + 2 t_i, covered
+/// by [`TUBE_COVER_M`] of rubber, Mooney–Rivlin chloroprene ([`CHLOROPRENE_C10_PA`],
+/// [`CHLOROPRENE_C01_PA`]).
+///
+/// The fibre net is chosen so that every row is reachable. A commercial muscle is mounted
+/// pre-stretched (Festo permits a pre-tension of up to 5 % of the nominal length, *Fluidic
+/// Muscle DMSP/MAS* catalogue), so a force map may run beyond the nominal length. The net is
+/// the one that is at θ_o = 20° (the PET preset's angle as made, well above its jamming angle
+/// of about 13°, 4-10) at the longest of the nominal length and the longest row, L_o = max(L_n,
+/// L_max) = L_y cos θ_o (4-2); the nominal length then fixes the rest angle, cos θ_r = L_n / L_y
+/// = cos θ_o L_n / L_o, and the rest diameter the turns, n = L_n tan θ_r / (π D_r) (4-1, 4-2).
+/// For rows no longer than the nominal length this is θ_r = θ_o, the net of
+/// [`commercial_start`] at the nominal length. Beyond the rest length the stretched wall is in
+/// tension, which is the muscle's passive force at zero pressure (see [`Wall`]).
+///
+/// The fibres are a layer inside the wall (braid wall t_f = 0) and do not rub (friction 0,
+/// Festo: "no mechanical parts moving against one another"). The `[bladder]` section keeps only
+/// the gas volume: its thickness is the inner layer, so the bore of the geometry's gas volume
+/// (D − 2 t_b) is the tube's at rest. The band count (jamming angles, 4-10) is the PET preset's
+/// at the net's diameter at θ_o, a braid property the embedded net shares only approximately; it
+/// bounds the reachable lengths, not the force. The end fixture defaults to the fibre layer's
+/// diameter at rest (the tube clamped as made).
+pub fn commercial_tube_start_reaching(
+    nominal_length_m: f64,
+    inner_diameter_m: f64,
+    end_m: Option<f64>,
+    longest_m: f64,
+) -> Result<Muscle, ModelError> {
     check_size(nominal_length_m, inner_diameter_m)?;
-    let d_o = inner_diameter_m + 2.0 * TUBE_INNER_LAYER_M;
-    let turns = turns_at_nominal_length(nominal_length_m, d_o);
-    let mut m = Muscle::doumit_pet(turns, d_o, end_m.unwrap_or(d_o), d_o)?;
+    crate::model::positive("longest row length", longest_m)?;
+    let d_rest = inner_diameter_m + 2.0 * TUBE_INNER_LAYER_M;
+    let (turns, d_o) = if longest_m > nominal_length_m {
+        let theta_r = (THETA_O.cos() * nominal_length_m / longest_m).acos();
+        (
+            nominal_length_m * theta_r.tan() / (std::f64::consts::PI * d_rest),
+            d_rest * THETA_O.sin() / theta_r.sin(),
+        )
+    } else {
+        (turns_at_nominal_length(nominal_length_m, d_rest), d_rest)
+    };
+    let mut m = Muscle::doumit_pet(turns, d_o, end_m.unwrap_or(d_rest), d_rest)?;
     m.braid.thickness_m = 0.0;
     m.braid.friction_static = 0.0;
     m.braid.friction_dynamic = 0.0;
@@ -212,6 +246,13 @@ impl Prototype {
 
     /// The starting muscle of the prototype.
     pub fn muscle(&self) -> Result<Muscle, ModelError> {
+        self.muscle_reaching(0.0)
+    }
+
+    /// The starting muscle of the prototype for rows up to `longest_m` long (m): a `tube`
+    /// prototype's fibre net reaches them ([`commercial_tube_start_reaching`]); the others do not
+    /// depend on it.
+    pub fn muscle_reaching(&self, longest_m: f64) -> Result<Muscle, ModelError> {
         match *self {
             Prototype::Thesis {
                 turns,
@@ -228,7 +269,12 @@ impl Prototype {
                 nominal_length_m,
                 inner_diameter_m,
                 end_m,
-            } => commercial_tube_start(nominal_length_m, inner_diameter_m, end_m),
+            } => commercial_tube_start_reaching(
+                nominal_length_m,
+                inner_diameter_m,
+                end_m,
+                longest_m.max(nominal_length_m),
+            ),
         }
     }
 

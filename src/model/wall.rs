@@ -322,6 +322,31 @@ mod tests {
     }
 
     #[test]
+    fn at_zero_pressure_the_stretched_wall_pulls() {
+        // The passive force of a pre-stretched muscle (issue 24 #4): at P = 0 the force is the
+        // wall's alone, F = −P_w π D² (2 cot² θ − 1)/4 + N_w, and by virtual work it is dW/dL
+        // (Klute & Hannaford 2000, the elastic energy the wall stores): positive (a tension)
+        // beyond the rest length, where the stretched wall stores energy, negative below it.
+        let (b, w) = (braid(), wall());
+        let theta_r = w.rest_angle(&b).1.acos();
+        let len = |t: f64| b.fibre_length_m * t.cos();
+        let energy = |t: f64| w.rest_length_m * w.energy_per_length(&b, t);
+        for dtheta in [-0.08f64, -0.04, 0.04, 0.08] {
+            let t = theta_r + dtheta;
+            let (s, c) = t.sin_cos();
+            let l = w.loads(&b, s, c);
+            let d = b.d90_m() * s;
+            let force =
+                -l.pressure_pa * PI * d * d * (2.0 * (c / s).powi(2) - 1.0) / 4.0 + l.axial_n;
+            let h = 1e-6;
+            let de_dl = (energy(t + h) - energy(t - h)) / (len(t + h) - len(t - h));
+            assert_relative_eq!(force, de_dl, max_relative = 2e-4);
+            // Shorter angle = longer muscle: stretched beyond the rest length it pulls.
+            assert_eq!(force > 0.0, dtheta < 0.0, "dθ {dtheta}: {force} N");
+        }
+    }
+
+    #[test]
     fn twelve_points_are_converged() {
         let (b, w) = (braid(), wall());
         let t = w.rest_angle(&b).1.acos() + 0.3;
