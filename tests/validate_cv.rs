@@ -71,3 +71,65 @@ fn the_table_and_csv_carry_the_folds() {
     assert!(table.starts_with("held_out,fitted,"), "{table}");
     assert_eq!(table.lines().count(), 11);
 }
+
+/// Counting training rows cannot tell which prototype a fold left out (any six rows out of 24
+/// give 18). Changing one prototype's measured forces does: its own fold must fit exactly the
+/// same constants (it never saw those rows), while every other isometric fold, which trains on
+/// them, must fit different ones, and the held-out prototype's own error must move.
+#[test]
+fn changing_the_held_out_prototype_leaves_its_own_fold_unchanged() {
+    let dir = common::TempDir::new("cv-perturbed");
+    let shipped = format!(
+        "{}/tests/data/isometric_force.csv",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&shipped).unwrap();
+    let base = cv_json(&["--isometric", &shipped]);
+    let base_folds = base["folds"].as_array().unwrap().clone();
+    let iso_folds: Vec<&serde_json::Value> = base_folds
+        .iter()
+        .filter(|f| f["held_out"]["isometric_rows"].as_u64().unwrap() > 0)
+        .collect();
+    assert_eq!(iso_folds.len(), 4);
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (n, d_o, end, force) = (col("n"), col("d_o_cm"), col("end_cm"), col("max_force_n"));
+    for held in &iso_folds {
+        let key = held["prototype"].as_str().unwrap();
+        // The rows of that prototype (the key is n…_D…_E…_B2: the table has no bladder column),
+        // their measured forces × 1.3.
+        let mut changed = 0;
+        let mut out = String::new();
+        for (i, line) in text.lines().enumerate() {
+            let mut c: Vec<String> = line.split(',').map(str::to_string).collect();
+            if i > 0 && key == format!("n{}_D{}_E{}_B2", c[n], c[d_o], c[end]) {
+                let f: f64 = c[force].parse().unwrap();
+                c[force] = format!("{}", 1.3 * f);
+                changed += 1;
+            }
+            out.push_str(&c.join(","));
+            out.push('\n');
+        }
+        assert_eq!(changed, 6, "{key}");
+        let path = dir.0.join(format!("{key}.csv"));
+        std::fs::write(&path, out).unwrap();
+        let cv = cv_json(&["--isometric", path.to_str().unwrap()]);
+        for (f, b) in cv["folds"].as_array().unwrap().iter().zip(&base_folds) {
+            assert_eq!(f["prototype"], b["prototype"]);
+            if f["prototype"] == held["prototype"] {
+                assert_eq!(f["values"], b["values"], "{key}'s own fold saw its rows");
+                assert_eq!(f["training_rms_n"], b["training_rms_n"], "{key}");
+                assert_ne!(
+                    f["held_out"]["force_rms_n"], b["held_out"]["force_rms_n"],
+                    "{key}: its changed rows are not the ones it predicts"
+                );
+            } else if b["held_out"]["isometric_rows"].as_u64().unwrap() > 0 {
+                assert_ne!(
+                    f["values"], b["values"],
+                    "{}'s fold did not train on {key}'s rows",
+                    b["prototype"]
+                );
+            }
+        }
+    }
+}
