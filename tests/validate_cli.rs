@@ -172,30 +172,43 @@ fn unreadable_file_and_unknown_model_are_exit_2() {
 }
 
 #[test]
-fn jamming_angles_match_the_thesis_table() {
-    // Table 4-2 computed values, from the shipped copy.
+fn jamming_angles_agree_with_the_measured_ones_of_table_4_2() {
+    // The preset's band coverage N·w is chosen so that (4-10) gives the *calculated* angles of
+    // Table 4-2 (12°, 13.5°), so checking those would be circular. The independent check is
+    // the *measured* jamming angles of the same table (14°/76°, 15°/75°). (4-10) assumes flat
+    // fibres laid parallel and touching (Ko et al.'s jamming state, 4-6, 4-7); real fibres
+    // cannot (thesis 4.3: "unable to lay parallel and touching each other … not flat as
+    // assumed"), so a real braid jams earlier on both sides: the stretched angle above the
+    // computed one, the contracted angle below it, by what the thesis calls a slight discrepancy
+    // (its own computed values differ from the measured by 2° and 1.5°). The model's angles
+    // must lie on that side of each measured angle and within 2.5° of it.
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/tests/data/jamming_angles.csv"
     ))
     .unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (rel, con) = (
+        col("measured_relaxation_deg"),
+        col("measured_contraction_deg"),
+    );
     for line in text.lines().skip(1) {
         let c: Vec<&str> = line.split(',').collect();
-        let (n, d_o): (f64, f64) = (c[1].parse().unwrap(), c[2].parse().unwrap());
-        let (rel, con): (f64, f64) = (c[3].parse().unwrap(), c[4].parse().unwrap());
+        let (n, d_o): (f64, f64) = (
+            c[col("n")].parse().unwrap(),
+            c[col("d_o_cm")].parse().unwrap(),
+        );
+        let (rel, con): (f64, f64) = (c[rel].parse().unwrap(), c[con].parse().unwrap());
         let m =
             bpm_design::model::Muscle::doumit_pet(n, d_o / 100.0, 0.5 * d_o / 100.0, d_o / 100.0)
                 .unwrap();
         let (js, jc) = bpm_design::model::geometry::jamming_angles(&m.braid).unwrap();
+        let (js, jc) = (js.to_degrees(), jc.to_degrees());
+        assert!(rel - js > 0.0 && rel - js <= 2.5, "{line}: stretched {js}°");
         assert!(
-            (js.to_degrees() - rel).abs() <= 0.5,
-            "{line}: {}",
-            js.to_degrees()
-        );
-        assert!(
-            (jc.to_degrees() - con).abs() <= 0.5,
-            "{line}: {}",
-            jc.to_degrees()
+            jc - con > 0.0 && jc - con <= 2.5,
+            "{line}: contracted {jc}°"
         );
     }
 }

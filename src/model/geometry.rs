@@ -494,14 +494,28 @@ mod tests {
     }
 
     #[test]
-    fn jamming_angles_match_table_4_2() {
-        let (js, jc) = jamming_angles(&n2().braid).unwrap();
-        assert_relative_eq!(js.to_degrees(), 12.0, epsilon = 1e-9);
-        assert_relative_eq!(jc.to_degrees(), 78.0, epsilon = 1e-9);
-        let d09 = Muscle::doumit_pet(1.0, 0.009, 0.0065, 0.009).unwrap();
-        let (js, jc) = jamming_angles(&d09.braid).unwrap();
-        assert_relative_eq!(js.to_degrees(), 13.5, epsilon = 1e-9);
-        assert_relative_eq!(jc.to_degrees(), 76.5, epsilon = 1e-9);
+    fn at_the_jamming_angles_the_bands_fill_the_circumference() {
+        // Not the calculated angles of Table 4-2 again (the preset's coverage is chosen to give
+        // them; tests/validate_cli.rs checks the measured ones): the jamming state itself, Ko
+        // et al.'s (4-6, 4-7), from which (4-10) is derived. At a jamming angle the N/2 bands
+        // of width w of one helix, each crossing the circumference at its braid angle, lie side
+        // by side with no gap: π D = N w / (2 cos θ) (4-7), D = D_90 sin θ (4-1). Between the two
+        // roots there is a gap (the braid can move), outside them the bands would overlap; and
+        // the braid can be neither longer than L_y cos θ_js (4-9) nor wider than D_90 sin θ_jc
+        // (4-11).
+        use std::f64::consts::PI;
+        for m in [n2(), Muscle::doumit_pet(1.0, 0.009, 0.0065, 0.009).unwrap()] {
+            let b = &m.braid;
+            let (js, jc) = jamming_angles(b).unwrap();
+            let nw = b.band_count * b.band_width_m;
+            let gap = |t: f64| PI * b.d90_m() * t.sin() - nw / (2.0 * t.cos());
+            assert!(gap(js).abs() < 1e-12 && gap(jc).abs() < 1e-12);
+            assert!(gap(0.5 * (js + jc)) > 0.0);
+            assert!(gap(0.9 * js) < 0.0 && gap(jc + 0.1 * (FRAC_PI_2 - jc)) < 0.0);
+            assert!(js < PI / 4.0 && jc > PI / 4.0);
+            assert_relative_eq!(max_diameter_m(b).unwrap(), b.d90_m() * jc.sin());
+            assert!(cylindrical_angle(b, b.fibre_length_m * js.cos() * 1.001).is_err());
+        }
     }
 
     #[test]
