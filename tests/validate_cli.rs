@@ -42,15 +42,20 @@ fn acceptance_figures_on_the_shipped_data() {
         o[k].as_f64()
             .unwrap_or_else(|| panic!("{k} missing in {o}"))
     };
-    // Force-based model: isometric MAPE ≤ 15 %, prototype-normalised MAE ≤ 7 %, better than
-    // Chou–Hannaford on ≥ 85 % of rows, concentric MAE ≤ 0.8 cm.
-    assert!(f(fb, "isometric_mape_pct") <= 15.0, "{fb}");
-    assert!(f(fb, "isometric_range_pct") <= 7.0, "{fb}");
+    // Force-based model, today's figures (`bpm validate --format json`): isometric MAPE
+    // 11.134 %, prototype-normalised MAE 5.633 %, concentric MAE 0.404 cm, better than
+    // Chou–Hannaford on 22 of 24 rows (91.667 %). The thresholds are those plus 10 % (relative),
+    // so that a change which makes the model worse by more than that fails here (the old
+    // thresholds, 15 %, 7 %, 0.8 cm, allowed up to twice today's error); the row count may drop
+    // by one row (21/24 = 87.5 %), the smallest step it has.
+    let margin = 1.10;
+    assert!(f(fb, "isometric_mape_pct") <= 11.134 * margin, "{fb}");
+    assert!(f(fb, "isometric_range_pct") <= 5.633 * margin, "{fb}");
     assert!(
-        f(fb, "isometric_better_than_chou_hannaford_pct") >= 85.0,
+        f(fb, "isometric_better_than_chou_hannaford_pct") >= 87.5,
         "{fb}"
     );
-    assert!(f(fb, "concentric_mae_cm") <= 0.8, "{fb}");
+    assert!(f(fb, "concentric_mae_cm") <= 0.404 * margin, "{fb}");
     // The reference model is as bad as the issue says (47 %, 18 %, about 2.5 cm).
     assert!((f(ch, "isometric_mape_pct") - 47.0).abs() < 2.0, "{ch}");
     assert!((f(ch, "isometric_range_pct") - 18.0).abs() < 1.5, "{ch}");
