@@ -190,6 +190,9 @@ fn thesis_rows_of_one_prototype_predict_the_others_no_worse_than_the_preset() {
         "fit", "trained on", "fitted", "train preset", "train cal", "others preset", "others cal"
     );
     let mut n2_result = None;
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let mut folds = 0;
     for fit in ["friction", "friction,bladder_stiffness"] {
         for key in &keys {
             let train = data.filter(|k| k == key);
@@ -224,6 +227,35 @@ fn thesis_rows_of_one_prototype_predict_the_others_no_worse_than_the_preset() {
             if fit == "friction" && key == "n2_D1.9_E2.5_B2" {
                 n2_result = Some((preset, calibrated, cal.value(Param::Friction).unwrap()));
             }
+            // Every fold, not one: its friction is a coefficient (0…1), it fits its own rows no
+            // worse than the preset, and its figures are the README's row for it.
+            let mu = cal.value(Param::Friction).unwrap();
+            assert!((0.0..=1.0).contains(&mu), "{key}: {mu}");
+            assert!(cal.rms_n <= cal.start_rms_n, "{key} ({fit})");
+            if fit == "friction" {
+                folds += 1;
+                let v = &cal.values[0];
+                let fitted = match v.std_error {
+                    Some(e) if v.value > 0.0 => format!("{:.3} ± {e:.3}", v.value),
+                    _ => format!("{:.3} (at its bound)", v.value),
+                };
+                let row = format!(
+                    "| {} | {fitted} | {preset:.2} % | {calibrated:.2} % |",
+                    key.trim_end_matches("_B2")
+                );
+                assert!(readme.contains(&row), "the README lacks {row}");
+                // The README's reading of the table: only the n2 and n8 calibrations transfer
+                // (no worse than the preset on the other three, within 0.5 points); n1's and
+                // n3's pull the friction towards their own misfit and predict the others worse.
+                if key.starts_with("n2_") || key.starts_with("n8_") {
+                    assert!(
+                        calibrated <= preset + 0.5,
+                        "{key}: {calibrated} vs {preset}"
+                    );
+                } else {
+                    assert!(calibrated > preset + 0.5, "{key}: {calibrated} vs {preset}");
+                }
+            }
         }
     }
     // All four prototypes at once: one shared friction, each row on its own geometry.
@@ -243,6 +275,7 @@ fn thesis_rows_of_one_prototype_predict_the_others_no_worse_than_the_preset() {
         mape(Some(&all), &data),
         mape(None, &data)
     );
+    assert_eq!(folds, 4);
     assert!(all.rms_n <= all.start_rms_n);
     // The thesis's main prototype (n2_D1.9, chapters 7 and 8) fixes the friction coefficient,
     // the one constant the preset takes from a handbook (PET on PET 0.2–0.3) rather than a fit.
