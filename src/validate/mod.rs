@@ -168,8 +168,9 @@ pub struct Summary {
 /// The thesis quotes its model's error as the RMS over a pressure ramp from 0 to 207 kPa; the
 /// rows here are the end points (207 kPa). For an error that grows in proportion to the pressure,
 /// e(P) = e_end P / P_end, the RMS over a uniform ramp is e_end / √3, so the thesis's end-point
-/// error is its ramp RMS × √3. (An error constant over the ramp would make the factor 1: the
-/// conversion favours the thesis when its error is not proportional to pressure.)
+/// error is its ramp RMS × √3. An error constant over the ramp has an end-point error equal to
+/// its ramp RMS (factor 1), so for it × √3 overstates the thesis's end-point error: when the
+/// thesis's error is not proportional to pressure the conversion favours bpm, not the thesis.
 pub const RAMP_TO_END_POINT: f64 = 1.732_050_807_568_877_2;
 
 /// One prototype's error figures for one model. `None` where the table has no such rows.
