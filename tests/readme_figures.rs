@@ -354,3 +354,74 @@ fn end_offset_ranges_match_bpm_validate_floor() {
         assert!(text.contains(&row), "README lacks\n{row}");
     }
 }
+
+/// The README's μ_s paragraph: the figures of `bpm validate --muscle` with a muscle file whose
+/// friction is set to the high end (0.3) and the low end (0.2) of the thesis's PET range, the
+/// file written by `bpm calibrate --fit friction` on the isometric table, as the README says.
+#[test]
+fn friction_range_figures_match_bpm_validate_muscle() {
+    let dir = TempDir::new("readme-mu");
+    let base = dir.0.join("mu.toml");
+    bpm()
+        .args([
+            "calibrate",
+            "--quiet",
+            "--data",
+            &format!("{ROOT}/tests/data/isometric_force.csv"),
+            "--fit",
+            "friction",
+            "--out",
+        ])
+        .arg(&base)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&base).unwrap();
+    let readme = readme();
+    for mu in ["0.3", "0.2"] {
+        let edited: String = text
+            .lines()
+            .map(|l| {
+                if l.starts_with("friction_static =") || l.starts_with("friction_dynamic =") {
+                    format!("{} = {mu}\n", l.split(" =").next().unwrap())
+                } else {
+                    format!("{l}\n")
+                }
+            })
+            .collect();
+        assert_eq!(edited.matches(&format!("= {mu}\n")).count(), 2, "{edited}");
+        let path = dir.0.join(format!("mu-{mu}.toml"));
+        std::fs::write(&path, edited).unwrap();
+        let out = bpm()
+            .args([
+                "validate",
+                "--format",
+                "json",
+                "--model",
+                "force-based",
+                "--muscle",
+            ])
+            .arg(&path)
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+        let s = &v["summary"]["force-based"];
+        let f = |k: &str| s[k].as_f64().unwrap();
+        let figures = if mu == "0.3" {
+            format!(
+                "MAPE of {:.1} %, {:.1} % of the largest force and a contraction MAE of {:.2} cm",
+                f("isometric_mape_pct"),
+                f("isometric_range_pct"),
+                f("concentric_mae_cm")
+            )
+        } else {
+            format!(
+                "at 0.2: {:.1} %, {:.1} %, {:.2} cm",
+                f("isometric_mape_pct"),
+                f("isometric_range_pct"),
+                f("concentric_mae_cm")
+            )
+        };
+        assert!(readme.contains(&figures), "the README lacks {figures}");
+    }
+}
