@@ -381,6 +381,47 @@ fn simulate_refuses_what_cannot_run() {
     assert!(!dir.0.join("o").exists());
 }
 
+/// Issue 25, point 1: a run shorter than one controller period (with either gain source) was an
+/// index out of bounds (exit 101); `--duration 0s` was "over the limit". Both are bad input that
+/// says the valid range.
+#[test]
+fn trust_a_run_shorter_than_one_period_is_refused_with_the_range() {
+    let dir = TempDir::new("control-short");
+    let out = dir.0.join("o");
+    let out = out.to_str().unwrap();
+    let gains = dir.0.join("gains.json");
+    std::fs::write(
+        &gains,
+        r#"{"contraction": {"kp": 15.4, "ki": 6.5, "kd": 0.0123},
+            "relaxation": {"kp": -20.5, "ki": -3.31, "kd": 0.0416}}"#,
+    )
+    .unwrap();
+    let gains = gains.to_str().unwrap();
+    for duration in ["1e-12s", "0s", "9ms"] {
+        for source in [&["--tune", "auto"][..], &["--gains", gains][..]] {
+            let mut extra = source.to_vec();
+            extra.extend(["--duration", duration]);
+            bpm()
+                .args(simulate_args(out, "0s:2cm", &extra))
+                .assert()
+                .code(2)
+                .stderr(predicate::str::contains("at least one controller period"))
+                .stderr(predicate::str::contains("0.01 s"))
+                .stderr(predicate::str::contains("2000 s"));
+        }
+    }
+    assert!(!dir.0.join("o").exists());
+    // One period exactly is a run.
+    bpm()
+        .args(simulate_args(
+            out,
+            "0s:2cm",
+            &["--gains", gains, "--duration", "10ms"],
+        ))
+        .assert()
+        .success();
+}
+
 fn readme() -> String {
     std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap()
 }

@@ -383,17 +383,30 @@ fn timing(a: &ControlSimulateArgs) -> Result<(f64, f64), CliError> {
         )));
     }
     let periods = duration / period;
-    if duration.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
-        || periods > dynamics_max_periods() as f64
-    {
+    // A run holds at least one controller period: the controller's first command is what the run
+    // reports on (a run shorter than that has no command to show).
+    if duration.is_nan() || duration < period {
+        return Err(input(anyhow::anyhow!(
+            "--duration {}: a run lasts at least one controller period (--sample-time {} = {} s) \
+             and at most {} periods ({} s); e.g. --duration 60s",
+            a.duration,
+            a.sample_time,
+            period,
+            dynamics_max_periods(),
+            dynamics_max_periods() as f64 * period
+        )));
+    }
+    if periods > dynamics_max_periods() as f64 {
         return Err(input(anyhow::anyhow!(
             "--duration {} at --sample-time {}: {periods:.0} controller periods, over the limit \
-             of {} (an estimated {:.0} s of computing at ~0.1 ms a period); shorten the run or \
-             lengthen the sample time",
+             of {} (an estimated {:.0} s of computing at ~0.1 ms a period); the valid range is one \
+             period ({} s) to {} s; shorten the run or lengthen the sample time",
             a.duration,
             a.sample_time,
             dynamics_max_periods(),
-            periods * 1e-4
+            periods * 1e-4,
+            period,
+            dynamics_max_periods() as f64 * period
         )));
     }
     Ok((period, duration))

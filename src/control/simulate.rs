@@ -130,6 +130,13 @@ fn mass_at(start: f64, changes: &[(f64, f64)], t: f64) -> f64 {
 /// the muscle cannot hold at the supply with the heaviest mass hung while it is in force.
 pub fn check(req: &ControlRequest) -> Result<(), String> {
     let cfg = &req.config;
+    if !(req.period_s > 0.0 && req.duration_s >= req.period_s) {
+        return Err(format!(
+            "the run ({} s) is shorter than one controller period ({} s); a run lasts at least \
+             one period, e.g. --duration 60s",
+            req.duration_s, req.period_s
+        ));
+    }
     for (t, _) in req.setpoints.iter().chain(&req.disturbances) {
         if *t >= req.duration_s {
             return Err(format!(
