@@ -475,9 +475,11 @@ pub fn merge(dirs: &[PathBuf], progress: &dyn Fn(&str)) -> Result<Merged, MergeE
     let mut parts: Vec<StateFile> = Vec::new();
     for d in dirs {
         let path = d.join(STATE_FILE);
-        let text = std::fs::read_to_string(&path).map_err(|e| MergeError::Unreadable {
-            dir: d.display().to_string(),
-            reason: e.to_string(),
+        let text = crate::input::read_text(&path, crate::input::Kind::State).map_err(|e| {
+            MergeError::Unreadable {
+                dir: d.display().to_string(),
+                reason: e,
+            }
         })?;
         let sf: StateFile = serde_json::from_str(&text).map_err(|e| MergeError::Unreadable {
             dir: d.display().to_string(),

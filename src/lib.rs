@@ -5,6 +5,7 @@ pub mod control;
 pub mod data;
 pub mod design;
 pub mod export;
+pub mod input;
 pub mod model;
 pub mod muscle_file;
 pub mod output;

@@ -65,9 +65,11 @@ pub fn parse(file: &str, text: &str) -> Result<Muscle, MuscleFileError> {
 /// Read a muscle TOML file.
 pub fn load(path: &Path) -> Result<Muscle, MuscleFileError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| MuscleFileError::Unreadable {
-        file: file.clone(),
-        reason: e.to_string(),
+    let text = crate::input::read_text(path, crate::input::Kind::Muscle).map_err(|e| {
+        MuscleFileError::Unreadable {
+            file: file.clone(),
+            reason: e,
+        }
     })?;
     parse(&file, &text)
 }

@@ -278,9 +278,11 @@ impl CalibrationData {
     /// Read and parse a calibration CSV file.
     pub fn read(path: &std::path::Path) -> Result<CalibrationData, CalibrateError> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| DataError::Unreadable {
-            file: name.clone(),
-            reason: e.to_string(),
+        let text = crate::input::read_text(path, crate::input::Kind::Csv).map_err(|e| {
+            DataError::Unreadable {
+                file: name.clone(),
+                reason: e,
+            }
         })?;
         CalibrationData::parse(&name, &text)
     }

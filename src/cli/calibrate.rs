@@ -158,7 +158,7 @@ pub(super) fn predict(args: PredictArgs, ctx: Ctx) -> Result<(), CliError> {
         .transpose()
         .map_err(input)?;
     let family = family(&args.family)?;
-    let text = read_text(&args.data)?;
+    let text = read_text(&args.data, crate::input::Kind::Csv)?;
     let out = crate::calibrate::predict_csv_in(
         muscle.as_ref(),
         model,

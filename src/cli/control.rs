@@ -146,7 +146,7 @@ fn plant(text: &str) -> Result<Plant, CliError> {
         )));
     }
     let r = if path.is_file() {
-        let body = read_text(path)?;
+        let body = read_text(path, crate::input::Kind::Json)?;
         Plant::from_identify_json(text, &body)
     } else {
         Plant::parse(text)
@@ -416,7 +416,7 @@ fn timing(a: &ControlSimulateArgs) -> Result<(f64, f64), CliError> {
 fn gain_source(a: &ControlSimulateArgs) -> Result<GainSource, CliError> {
     match (&a.gains, &a.tune) {
         (Some(path), _) => {
-            let body = read_text(path)?;
+            let body = read_text(path, crate::input::Kind::Json)?;
             Ok(GainSource::Given(
                 csim::parse_gains(&path.display().to_string(), &body)
                     .map_err(|e| input(anyhow::anyhow!("--gains: {e}")))?,

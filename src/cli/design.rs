@@ -214,7 +214,7 @@ pub(super) fn design(args: DesignArgs, ctx: Ctx) -> Result<(), CliError> {
     }
     for path in &args.specs {
         loaded.push(
-            std::fs::read_to_string(path)
+            crate::input::read_text(path, crate::input::Kind::Spec)
                 .map_err(|e| {
                     input(anyhow::anyhow!(
                         "{}: cannot read the spec: {e}",

@@ -44,7 +44,7 @@ pub(super) fn identify(args: IdentifyArgs, _ctx: Ctx) -> Result<(), CliError> {
             "--decimate: must be at least 1, e.g. --decimate 10"
         )));
     }
-    let text = read_text(&args.data)?;
+    let text = read_text(&args.data, crate::input::Kind::Csv)?;
     let series = id::parse_series(
         &args.data.display().to_string(),
         &text,

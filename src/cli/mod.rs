@@ -150,8 +150,8 @@ fn quantity(flag: &str, text: &str, dim: crate::units::Dimension) -> Result<f64,
     crate::units::parse_quantity(text, dim).map_err(|e| input(anyhow::anyhow!("--{flag}: {e}")))
 }
 
-fn read_text(path: &std::path::Path) -> Result<String, CliError> {
-    std::fs::read_to_string(path)
+fn read_text(path: &std::path::Path, kind: crate::input::Kind) -> Result<String, CliError> {
+    crate::input::read_text(path, kind)
         .map_err(|e| input(anyhow::anyhow!("{}: cannot read: {e}", path.display())))
 }
 

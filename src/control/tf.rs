@@ -61,6 +61,12 @@ pub enum PlantError {
     },
 }
 
+/// The highest degree of a plant's numerator or denominator. The identified plants of thesis
+/// chapter 9 are of degree 2 and 3; root finding and the root locus cost grows with the square of
+/// the degree, and beyond about 20 the roots of a polynomial in floating point are no longer
+/// trustworthy anyway. The text form and the JSON form share it.
+pub const MAX_DEGREE: usize = 20;
+
 /// A validated plant G(s) = N(s)/D(s), D monic. Input and output units are the caller's (for
 /// `bpm control simulate` the valve opening, 0…1, and the contraction in m).
 #[derive(Clone, Debug, PartialEq)]
@@ -74,6 +80,19 @@ pub struct Plant {
 impl Plant {
     /// Validate N/D: finite, strictly proper, stable; D is made monic.
     pub fn new(num: &[f64], den: &[f64]) -> Result<Plant, PlantError> {
+        if let Some(n) = [num.len(), den.len()]
+            .into_iter()
+            .find(|n| *n > MAX_DEGREE + 1)
+        {
+            return Err(PlantError::Syntax {
+                text: format!("a polynomial of {n} coefficients"),
+                why: format!(
+                    "the degree is {}, above the limit of {MAX_DEGREE} (the plants of thesis \
+                     chapter 9 are of degree 2 and 3)",
+                    n - 1
+                ),
+            });
+        }
         let (num, den) = (poly::trim(num), poly::trim(den));
         let text = format_tf(&num, &den);
         if num.iter().chain(&den).any(|c| !c.is_finite()) || den[0] == 0.0 {
@@ -146,6 +165,15 @@ impl Plant {
                 .get(key)
                 .and_then(|x| x.as_array())
                 .ok_or_else(|| err(format!("no array \"transfer_function.{key}\"")))?;
+            if a.len() > MAX_DEGREE + 1 {
+                return Err(err(format!(
+                    "\"transfer_function.{key}\" has {} coefficients (degree {}), above the limit \
+                     of degree {MAX_DEGREE}; the plants of thesis chapter 9 are of degree 2 and 3, \
+                     e.g. \"denominator\": [1, 1.499, 0.5]",
+                    a.len(),
+                    a.len() - 1
+                )));
+            }
             a.iter()
                 .map(|x| {
                     x.as_f64()
@@ -281,8 +309,8 @@ fn parse_poly(t: &str) -> Result<Vec<f64>, String> {
     let mut coeffs: Vec<f64> = Vec::new();
     for term in terms {
         let (c, k) = parse_term(term)?;
-        if k > 20 {
-            return Err(format!("the power s^{k} is above 20"));
+        if k > MAX_DEGREE {
+            return Err(format!("the power s^{k} is above {MAX_DEGREE}"));
         }
         if coeffs.len() <= k {
             coeffs.resize(k + 1, 0.0);

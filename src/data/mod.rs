@@ -183,9 +183,11 @@ pub fn parse_table(source: &str, text: &str, spec: &[Column]) -> Result<Table, D
 /// Read and parse a CSV file.
 pub fn read_table(path: &Path, spec: &[Column]) -> Result<Table, DataError> {
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| DataError::Unreadable {
-        file: name.clone(),
-        reason: e.to_string(),
+    let text = crate::input::read_text(path, crate::input::Kind::Csv).map_err(|e| {
+        DataError::Unreadable {
+            file: name.clone(),
+            reason: e,
+        }
     })?;
     parse_table(&name, &text, spec)
 }

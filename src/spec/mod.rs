@@ -289,7 +289,7 @@ pub struct DesignSpec {
 /// Read and validate a spec file.
 pub fn load(path: &Path) -> Result<DesignSpec, SpecError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| SpecError {
+    let text = crate::input::read_text(path, crate::input::Kind::Spec).map_err(|e| SpecError {
         file: file.clone(),
         line: 0,
         column: 0,
