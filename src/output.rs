@@ -119,6 +119,19 @@ pub enum OutputError {
         /// `the same file as`, `a folder holding`.
         relation: &'static str,
     },
+    /// Two outputs of one command name the same path: one would replace the other.
+    #[error(
+        "{path}: is named for two outputs of this command, {first} and {second}; one would \
+         replace the other. Give each output its own path, e.g. --residuals fit-residuals.csv"
+    )]
+    SamePath {
+        /// The path, as given the second time.
+        path: PathBuf,
+        /// What the first output is (`--out`, `the page beside --out`, …).
+        first: String,
+        /// What the second output is.
+        second: String,
+    },
     /// The output path is a file where a folder is needed, or the reverse.
     #[error("{path}: {message}")]
     Kind {
@@ -269,6 +282,9 @@ pub fn write_result(
     force: bool,
 ) -> Result<(), OutputError> {
     check_dir_not_input(dir, inputs)?;
+    if dir.file_name().is_some() {
+        tidy_dir(dir);
+    }
     match existing(dir)? {
         Existing::Free => replace(dir, owner, files, false),
         Existing::Result(by) if by == *owner || force => replace(dir, owner, files, true),
@@ -286,15 +302,106 @@ pub fn write_result(
     }
 }
 
-/// The folder `dir` with `tag` and the process id in a hidden sibling name.
-fn sibling(dir: &Path, tag: &str) -> PathBuf {
-    let name = dir
+/// The longest file name most file systems allow (ext4, XFS, APFS, NTFS), in bytes.
+const NAME_MAX: usize = 255;
+
+/// The longest name part a temporary sibling keeps of its output's name. A file name may be 255
+/// bytes long; the temporary adds a dot, a tag and a process id (up to `.bpm-tmp-4294967295`, 20
+/// bytes), so a longer name is shortened to this many bytes and a hash of the whole name.
+const TEMP_NAME_BYTES: usize = 160;
+
+/// The name part of the temporaries beside `name`: `name` itself, or when that is long its first
+/// [`TEMP_NAME_BYTES`] bytes and a hash of it, so that the temporary's name stays within the
+/// 255 bytes a file system allows and two long names still differ.
+fn temp_stem(name: &str) -> String {
+    if name.len() <= TEMP_NAME_BYTES {
+        return name.to_string();
+    }
+    let mut cut = TEMP_NAME_BYTES - 17;
+    while !name.is_char_boundary(cut) {
+        cut -= 1;
+    }
+    // FNV-1a, 64 bits: stable across runs and builds (a stale temporary is found by its name).
+    let hash = name.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    });
+    format!("{}~{hash:016x}", &name[..cut])
+}
+
+/// The hidden temporary beside `path`: `.NAME.TAG-PID`, NAME shortened by [`temp_stem`].
+fn temp_beside(path: &Path, tag: &str, pid: u32) -> PathBuf {
+    let name = path
         .file_name()
         .map_or("out".into(), |n| n.to_string_lossy().to_string());
-    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty());
+    let parent = path.parent().filter(|p| !p.as_os_str().is_empty());
     parent
         .unwrap_or(Path::new("."))
-        .join(format!(".{name}.bpm-{tag}-{}", std::process::id()))
+        .join(format!(".{}.{tag}-{pid}", temp_stem(&name)))
+}
+
+/// The folder `dir` with `tag` and the process id in a hidden sibling name.
+fn sibling(dir: &Path, tag: &str) -> PathBuf {
+    temp_beside(dir, &format!("bpm-{tag}"), std::process::id())
+}
+
+/// Whether process `pid` is running. Only where the system lists its processes in `/proc`; where
+/// it does not, every process counts as running, so nothing of another run is ever removed.
+fn alive(pid: u32) -> bool {
+    if !Path::new("/proc/self").exists() {
+        return true;
+    }
+    pid == std::process::id() || Path::new(&format!("/proc/{pid}")).exists()
+}
+
+/// The process ids of the temporaries `.NAME.TAG-PID` beside `path` (for `tag`) whose process is
+/// no longer running: what a run stopped by Ctrl-C, SIGTERM or a crash left behind.
+fn stale(path: &Path, tag: &str) -> Vec<u32> {
+    let name = path
+        .file_name()
+        .map_or("out".into(), |n| n.to_string_lossy().to_string());
+    let prefix = format!(".{}.{tag}-", temp_stem(&name));
+    let parent = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let Ok(entries) = std::fs::read_dir(parent) else {
+        return Vec::new();
+    };
+    entries
+        .flatten()
+        .filter_map(|e| {
+            let n = e.file_name().to_string_lossy().to_string();
+            n.strip_prefix(&prefix)?.parse::<u32>().ok()
+        })
+        .filter(|pid| !alive(*pid))
+        .collect()
+}
+
+/// Tidy what an interrupted earlier run left beside the result folder `dir`: its temporary
+/// folders are removed; an earlier result it had moved aside is moved back when `dir` is gone
+/// (the run stopped between the two renames), and removed when `dir` holds the newer result.
+fn tidy_dir(dir: &Path) {
+    for pid in stale(dir, "bpm-tmp") {
+        let _ = std::fs::remove_dir_all(temp_beside(dir, "bpm-tmp", pid));
+    }
+    for pid in stale(dir, "bpm-old") {
+        let old = temp_beside(dir, "bpm-old", pid);
+        if std::fs::symlink_metadata(dir).is_err() {
+            let _ = std::fs::rename(&old, dir);
+        } else {
+            let _ = std::fs::remove_dir_all(&old);
+        }
+    }
+}
+
+/// Remove the temporary files an interrupted earlier run left beside the output file `path`.
+fn tidy_file(path: &Path) {
+    for pid in stale(path, "tmp") {
+        let t = temp_beside(path, "tmp", pid);
+        if std::fs::symlink_metadata(&t).is_ok_and(|m| m.is_file()) {
+            let _ = std::fs::remove_file(t);
+        }
+    }
 }
 
 /// Write everything into a temporary sibling, then swap it in.
@@ -403,12 +510,8 @@ pub fn write_file_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
             message: "is a folder; name a file to write, e.g. muscle.toml".into(),
         });
     }
-    let tmp = parent.join(format!(
-        ".{}.tmp-{}",
-        path.file_name()
-            .map_or("out".into(), |f| f.to_string_lossy().to_string()),
-        std::process::id()
-    ));
+    tidy_file(path);
+    let tmp = temp_beside(path, "tmp", std::process::id());
     let result = (|| {
         let mut f = std::fs::File::create(&tmp).map_err(io(&tmp, "creating"))?;
         f.write_all(bytes).map_err(io(&tmp, "writing"))?;
@@ -421,12 +524,83 @@ pub fn write_file_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     result
 }
 
+/// Refuse two outputs of one command that name the same path; `outputs` are (path, what it is:
+/// `--out`, `--residuals`, `the page beside --out`, …).
+pub fn check_distinct(outputs: &[(&Path, &str)]) -> Result<(), OutputError> {
+    let canon: Vec<PathBuf> = outputs.iter().map(|(p, _)| canonical(p)).collect();
+    for (j, (p, what)) in outputs.iter().enumerate() {
+        if let Some(i) = canon[..j].iter().position(|c| *c == canon[j]) {
+            return Err(OutputError::SamePath {
+                path: p.to_path_buf(),
+                first: outputs[i].1.to_string(),
+                second: what.to_string(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Refuse an output file path that cannot be written: a folder is there, or something on the way
+/// to it is a file.
+pub fn check_file_writable(path: &Path) -> Result<(), OutputError> {
+    if let Some(n) = path.file_name()
+        && n.len() > NAME_MAX
+    {
+        return Err(OutputError::Kind {
+            path: path.to_path_buf(),
+            message: format!(
+                "the file name is {} bytes, over the {NAME_MAX} bytes a file system allows; \
+                 choose a shorter name",
+                n.len()
+            ),
+        });
+    }
+    if std::fs::metadata(path).is_ok_and(|m| m.is_dir()) {
+        return Err(OutputError::Kind {
+            path: path.to_path_buf(),
+            message: "is a folder, where this command writes a file; move the folder away or \
+                      choose another output path"
+                .into(),
+        });
+    }
+    let mut up = path.parent();
+    while let Some(p) = up.filter(|p| !p.as_os_str().is_empty()) {
+        if let Ok(m) = std::fs::metadata(p) {
+            if !m.is_dir() {
+                return Err(OutputError::Kind {
+                    path: path.to_path_buf(),
+                    message: format!(
+                        "{} is a file, so nothing can be written under it; choose another \
+                         folder, e.g. bpm-out/",
+                        p.display()
+                    ),
+                });
+            }
+            break;
+        }
+        up = p.parent();
+    }
+    Ok(())
+}
+
 /// Write a set of single output files (e.g. a calibrated muscle and its residual charts), none of
-/// which may be an input: all are checked before any is written, and each is written atomically.
+/// which may be an input: all are checked (none an input, no two the same, each writable) before
+/// any is written, and each is written atomically.
 pub fn write_files(files: &[(PathBuf, Vec<u8>)], inputs: &[Input]) -> Result<(), OutputError> {
     for (p, _) in files {
         check_file_not_input(p, inputs)?;
+        check_file_writable(p)?;
     }
+    let names: Vec<String> = files
+        .iter()
+        .map(|(p, _)| format!("the output {}", p.display()))
+        .collect();
+    let outputs: Vec<(&Path, &str)> = files
+        .iter()
+        .zip(&names)
+        .map(|((p, _), n)| (p.as_path(), n.as_str()))
+        .collect();
+    check_distinct(&outputs)?;
     for (p, bytes) in files {
         write_file_atomic(p, bytes)?;
     }

@@ -129,3 +129,199 @@ fn an_oversized_csv_is_refused_with_its_size() {
         .stderr(predicate::str::contains("limit of 64 MiB"));
     assert!(!dir.0.join("fit.toml").exists());
 }
+
+fn fixture(name: &str) -> String {
+    format!("{ROOT}/tests/data/calibration/{name}")
+}
+
+fn calibrate(out: &Path, extra: &[&str]) -> assert_cmd::assert::Assert {
+    bpm()
+        .args([
+            "calibrate",
+            "--data",
+            &fixture("commercial_two_lengths.csv"),
+        ])
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .assert()
+}
+
+fn export(to: &str, out: &Path, extra: &[&str]) -> assert_cmd::assert::Assert {
+    bpm()
+        .args(["export", "--prototype", "n2_D1.9_E1.3_B2.0", "--to", to])
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .assert()
+}
+
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// Point 3: `calibrate --out fit.toml --residuals fit.toml` replaced the fitted muscle with the
+/// residual CSV, and `--residuals fit.html` the page beside it, with exit 0. Two outputs on one
+/// path are refused before anything is written.
+#[test]
+fn two_outputs_of_one_calibration_never_share_a_path() {
+    let dir = TempDir::new("trust-same-output");
+    let out = dir.0.join("fit.toml");
+    for (residuals, first) in [
+        ("fit.toml", "--out (the fitted muscle)"),
+        ("fit.html", "the page fit.html beside --out"),
+        ("fit-residuals.svg", "the residual chart fit-residuals.svg"),
+    ] {
+        let r = dir.0.join(residuals);
+        calibrate(&out, &["--residuals", r.to_str().unwrap()])
+            .code(2)
+            .stderr(predicate::str::contains(residuals))
+            .stderr(predicate::str::contains(first))
+            .stderr(predicate::str::contains("--residuals"));
+        assert!(names(&dir.0).is_empty(), "{:?}", names(&dir.0));
+    }
+    calibrate(
+        &out,
+        &["--residuals", dir.0.join("res.csv").to_str().unwrap()],
+    )
+    .success();
+    assert!(
+        std::fs::read_to_string(&out)
+            .unwrap()
+            .contains("fibre_length")
+    );
+}
+
+/// Point 3: `export --to mujoco --out m.xml` then `--to opensim --out m.osim` replaced the
+/// MuJoCo export's `m.fit.json` with exit 0. It is refused unless --force; the same format again
+/// replaces its own.
+#[test]
+fn an_export_never_replaces_another_formats_fit_file() {
+    let dir = TempDir::new("trust-fit-json");
+    let fit = dir.0.join("m.fit.json");
+    export("mujoco", &dir.0.join("m.xml"), &[]).success();
+    let mujoco = std::fs::read(&fit).unwrap();
+    export("opensim", &dir.0.join("m.osim"), &[])
+        .code(2)
+        .stderr(predicate::str::contains("m.fit.json"))
+        .stderr(predicate::str::contains("m.xml"))
+        .stderr(predicate::str::contains("--force"));
+    assert_eq!(std::fs::read(&fit).unwrap(), mujoco);
+    assert!(!dir.0.join("m.osim").exists());
+    export("mujoco", &dir.0.join("m.xml"), &[]).success();
+    export("opensim", &dir.0.join("m.osim"), &["--force"]).success();
+    assert_ne!(std::fs::read(&fit).unwrap(), mujoco);
+}
+
+/// Point 4: `calibrate --out x.toml` with a folder at x.html, and `export` with a folder at
+/// e.fit.json, failed (exit 2) after the other files were written. Every output path is checked
+/// before any is written.
+#[test]
+fn an_unwritable_output_path_is_refused_before_anything_is_written() {
+    let dir = TempDir::new("trust-half-written");
+    std::fs::create_dir(dir.0.join("x.html")).unwrap();
+    calibrate(&dir.0.join("x.toml"), &[])
+        .code(2)
+        .stderr(predicate::str::contains("x.html"))
+        .stderr(predicate::str::contains("is a folder"));
+    std::fs::create_dir(dir.0.join("e.fit.json")).unwrap();
+    export("mujoco", &dir.0.join("e.xml"), &[])
+        .code(2)
+        .stderr(predicate::str::contains("e.fit.json"))
+        .stderr(predicate::str::contains("is a folder"));
+    assert_eq!(names(&dir.0), ["e.fit.json", "x.html"]);
+    // A file where a folder on the way should be.
+    write(&dir.0, "plain", "x");
+    calibrate(&dir.0.join("plain/x.toml"), &[])
+        .code(2)
+        .stderr(predicate::str::contains("plain is a file"));
+}
+
+/// Point 4: a legal 245-character spec name gave exit 1 "File name too long": the temporary
+/// sibling's name was longer than the folder's. The temporary's name is shortened.
+#[test]
+fn a_long_legal_result_name_is_written() {
+    let dir = TempDir::new("trust-long-name");
+    let name = "a".repeat(245);
+    let spec = std::fs::read_to_string(Path::new(ROOT).join("specs/arm-prosthesis.toml"))
+        .unwrap()
+        .replacen("name = \"", &format!("name = \"{name}\" # "), 1);
+    let spec = write(&dir.0, "long.toml", &spec);
+    let out = dir.0.join(&name);
+    bpm()
+        .arg("design")
+        .arg(&spec)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success();
+    assert!(out.join("summary.json").exists());
+    // The longest muscle name whose chart name (`-residuals.svg`) is still legal.
+    let cal = dir.0.join(format!("{}.toml", "c".repeat(241)));
+    calibrate(&cal, &[]).success();
+    assert!(cal.exists());
+    assert_eq!(names(&dir.0).len(), 6, "{:?}", names(&dir.0));
+    // One longer is refused up front as bad input, naming the file name's length.
+    let cal = dir.0.join(format!("{}.toml", "c".repeat(242)));
+    calibrate(&cal, &[])
+        .code(2)
+        .stderr(predicate::str::contains("256 bytes"));
+    assert_eq!(names(&dir.0).len(), 6, "{:?}", names(&dir.0));
+}
+
+/// Point 4: Ctrl-C or SIGTERM during a write left hidden `.NAME.bpm-tmp-PID` folders (and
+/// `.NAME.tmp-PID` files) that nothing removed. A later run removes its own stale temporaries,
+/// those of processes no longer running (PIDs above the system's limit here), and moves back an
+/// earlier result a stopped run had moved aside.
+#[test]
+fn a_later_run_removes_the_temporaries_of_a_stopped_one() {
+    let dir = TempDir::new("trust-stale");
+    let dead = "4294967290";
+    std::fs::create_dir_all(dir.0.join(format!(".sim.bpm-tmp-{dead}/sub"))).unwrap();
+    write(&dir.0, &format!(".fit.toml.tmp-{dead}"), "half");
+    write(&dir.0, &format!(".other.toml.tmp-{dead}"), "not ours");
+    let sim = |out: &Path| {
+        bpm()
+            .args([
+                "simulate",
+                "--prototype",
+                "n2_D1.9_E1.3_B2.0",
+                "--supply",
+                "207kPa",
+                "--inlet-area",
+                "0.00258cm2",
+            ])
+            .arg("--out")
+            .arg(out)
+            .assert()
+    };
+    sim(&dir.0.join("sim")).success();
+    calibrate(&dir.0.join("fit.toml"), &[]).success();
+    let left = names(&dir.0);
+    assert!(
+        !left
+            .iter()
+            .any(|n| n.starts_with(".sim.") || n.starts_with(".fit.")),
+        "{left:?}"
+    );
+    assert!(left.contains(&format!(".other.toml.tmp-{dead}")));
+    // A run stopped between moving the earlier result aside and moving the new one in: the
+    // earlier result is moved back, so another command's result is still refused, not lost.
+    let sim_dir = dir.0.join("sim");
+    let aside = dir.0.join(format!(".sim.bpm-old-{dead}"));
+    std::fs::rename(&sim_dir, &aside).unwrap();
+    bpm()
+        .arg("design")
+        .arg(Path::new(ROOT).join("specs/arm-prosthesis.toml"))
+        .arg("--out")
+        .arg(&sim_dir)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("bpm simulate"));
+    assert!(sim_dir.join("summary.json").exists() && !aside.exists());
+}

@@ -114,12 +114,25 @@ pub(super) fn calibrate(args: CalibrateArgs, ctx: Ctx) -> Result<(), CliError> {
         .unwrap_or(std::path::Path::new("."))
         .to_path_buf();
     let mut files: Vec<(PathBuf, Vec<u8>)> = vec![(args.out.clone(), toml.into_bytes())];
-    files.extend(charts.into_iter().map(|(name, b)| (dir.join(name), b)));
+    let mut roles = vec!["--out (the fitted muscle)".to_string()];
+    for (name, b) in charts {
+        roles.push(format!("the residual chart {name} beside --out"));
+        files.push((dir.join(name), b));
+    }
     // The page beside the muscle: <stem>.html.
     files.push((dir.join(format!("{stem}.html")), html.into_bytes()));
+    roles.push(format!("the page {stem}.html beside --out"));
     if let Some(r) = &args.residuals {
         files.push((r.clone(), c.residuals_csv().into_bytes()));
+        roles.push("--residuals".into());
     }
+    // Two of them on one path would leave one and lose the other: refused before writing.
+    let named: Vec<(&std::path::Path, &str)> = files
+        .iter()
+        .zip(&roles)
+        .map(|((p, _), r)| (p.as_path(), r.as_str()))
+        .collect();
+    crate::output::check_distinct(&named).map_err(super::output_error)?;
     let inputs = data_and_muscle(&args.data, args.muscle.as_deref());
     write_files(ctx, &files, &inputs)?;
     let text = match args.format {

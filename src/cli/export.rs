@@ -197,8 +197,46 @@ pub(super) fn export(args: ExportArgs, ctx: Ctx) -> Result<(), CliError> {
             flag: "--muscle",
         })
         .collect();
+    if !ctx.force {
+        fit_file_is_ours(&files, exporter)?;
+    }
     write_files(ctx, &files, &inputs)?;
     write_stdout(&report(&job.range, &rendered))
+}
+
+/// Refuse to replace the `.fit.json` that another format's export wrote beside the same stem
+/// (`--to mujoco --out m.xml` then `--to opensim --out m.osim` both write `m.fit.json`): the
+/// first export's fit would be lost while its model stays.
+fn fit_file_is_ours(
+    files: &[(PathBuf, Vec<u8>)],
+    exporter: &dyn export::Exporter,
+) -> Result<(), CliError> {
+    for (p, _) in files {
+        let Some(stem) = p.to_str().and_then(|t| t.strip_suffix(".fit.json")) else {
+            continue;
+        };
+        let Ok(text) = crate::input::read_text(p, crate::input::Kind::Json) else {
+            continue;
+        };
+        let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) else {
+            continue;
+        };
+        let Some(main) = v["files"].get(0).and_then(|f| f.as_str()) else {
+            continue;
+        };
+        if main != exporter.suffix() {
+            return Err(input(anyhow::anyhow!(
+                "{}: holds the fit of the export {stem}{main} beside it; this {} export would \
+                 replace it. Choose another --out, e.g. --out {stem}-{}{}, or give --force to \
+                 replace it",
+                p.display(),
+                exporter.name(),
+                exporter.name(),
+                exporter.suffix()
+            )));
+        }
+    }
+    Ok(())
 }
 
 fn report(r: &OperatingRange, rendered: &export::Rendered) -> String {
