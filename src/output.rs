@@ -49,17 +49,22 @@ impl Owner {
         }
     }
 
-    fn marker_bytes(&self) -> Vec<u8> {
+    /// The marker of a result of `files` (paths relative to the folder). The list says what in
+    /// the folder is the result's own: a re-run replaces those and keeps anything else (a user's
+    /// `notes.txt`, another result in a subfolder).
+    fn marker_bytes(&self, files: &[(String, Vec<u8>)]) -> Vec<u8> {
         #[derive(Serialize)]
         struct Marker<'a> {
             written_by: String,
             command: &'a str,
             result: &'a str,
+            files: Vec<&'a str>,
         }
         let m = Marker {
             written_by: format!("bpm-design {}", env!("CARGO_PKG_VERSION")),
             command: &self.command,
             result: &self.result,
+            files: files.iter().map(|(rel, _)| rel.as_str()).collect(),
         };
         (serde_json::to_string_pretty(&m).expect("marker serialises") + "\n").into_bytes()
     }
@@ -131,6 +136,34 @@ pub enum OutputError {
         first: String,
         /// What the second output is.
         second: String,
+    },
+    /// The result folder would lie inside another result folder, which deletes what it holds
+    /// when its command runs again.
+    #[error(
+        "{dir}: lies inside {outer}, the result of `bpm {by_command}` ({by_result}); results are \
+         not nested, so that re-running one never touches another. Choose an --out outside it, \
+         e.g. --out bpm-out/{name}"
+    )]
+    Nested {
+        /// The folder asked for.
+        dir: PathBuf,
+        /// The result folder above it.
+        outer: PathBuf,
+        /// The command that wrote the outer folder.
+        by_command: String,
+        /// Its result.
+        by_result: String,
+        /// The last part of `dir`, for the example.
+        name: String,
+    },
+    /// A user's file in a result folder is where the new result puts one of its files.
+    #[error(
+        "{path}: bpm did not write this file (it is not in {MARKER}), and the new result has a \
+         file of that name; move it away, or choose another --out"
+    )]
+    NotOurs {
+        /// The file.
+        path: PathBuf,
     },
     /// The output path is a file where a folder is needed, or the reverse.
     #[error("{path}: {message}")]
@@ -272,6 +305,80 @@ fn existing(dir: &Path) -> Result<Existing, OutputError> {
     })
 }
 
+/// Refuse a result folder inside another result folder (`bpm simulate --out ra/mysim` into the
+/// design folder `ra`).
+fn check_not_nested(dir: &Path) -> Result<(), OutputError> {
+    let d = canonical(dir);
+    for outer in d.ancestors().skip(1) {
+        if let Ok(text) = std::fs::read_to_string(outer.join(MARKER))
+            && let Ok(by) = serde_json::from_str::<Owner>(&text)
+        {
+            return Err(OutputError::Nested {
+                dir: dir.to_path_buf(),
+                outer: outer.to_path_buf(),
+                by_command: by.command,
+                by_result: by.result,
+                name: d
+                    .file_name()
+                    .map_or("run-2".into(), |n| n.to_string_lossy().to_string()),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The files a result folder's marker lists as its own, or `None` for a marker written before
+/// markers listed them (then everything in the folder counts as the result's).
+fn own_files(dir: &Path) -> Option<std::collections::BTreeSet<String>> {
+    #[derive(Deserialize)]
+    struct Listed {
+        files: Option<Vec<String>>,
+    }
+    let text = std::fs::read_to_string(dir.join(MARKER)).ok()?;
+    let listed: Listed = serde_json::from_str(&text).ok()?;
+    Some(listed.files?.into_iter().collect())
+}
+
+/// What in the earlier result folder `old` is not its own (per `own`): (path relative to the
+/// folder), top-most first. A folder holding none of the result's files counts as one entry.
+fn not_own(old: &Path, own: &std::collections::BTreeSet<String>) -> Vec<String> {
+    fn walk(
+        root: &Path,
+        rel: &str,
+        own: &std::collections::BTreeSet<String>,
+        out: &mut Vec<String>,
+    ) {
+        let Ok(entries) = std::fs::read_dir(root.join(rel)) else {
+            return;
+        };
+        let mut names: Vec<String> = entries
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().to_string())
+            .collect();
+        names.sort();
+        for n in names {
+            let r = if rel.is_empty() {
+                n
+            } else {
+                format!("{rel}/{n}")
+            };
+            if r == MARKER || own.contains(&r) {
+                continue;
+            }
+            let under = format!("{r}/");
+            let holds_own = own.iter().any(|f| f.starts_with(&under));
+            if holds_own && root.join(&r).is_dir() {
+                walk(root, &r, own, out);
+            } else {
+                out.push(r);
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(old, "", own, &mut out);
+    out
+}
+
 /// Write a command's result folder: `files` are (path relative to `dir`, bytes), written whole
 /// or not at all under the rules of this module.
 pub fn write_result(
@@ -282,6 +389,7 @@ pub fn write_result(
     force: bool,
 ) -> Result<(), OutputError> {
     check_dir_not_input(dir, inputs)?;
+    check_not_nested(dir)?;
     if dir.file_name().is_some() {
         tidy_dir(dir);
     }
@@ -421,12 +529,29 @@ fn replace(
     if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).map_err(io(parent, "creating the folder"))?;
     }
+    // What the folder holds that is not the earlier result's own is kept: it moves into the new
+    // result once that is in place. A name the new result uses too is refused up front.
+    let keep = match exists.then(|| own_files(dir)).flatten() {
+        Some(own) => not_own(dir, &own),
+        None => Vec::new(),
+    };
+    let new_names: std::collections::BTreeSet<&str> = files
+        .iter()
+        .map(|(rel, _)| rel.as_str())
+        .chain(std::iter::once(MARKER))
+        .collect();
+    for k in &keep {
+        let prefix = format!("{k}/");
+        if new_names.contains(k.as_str()) || new_names.iter().any(|n| n.starts_with(&prefix)) {
+            return Err(OutputError::NotOurs { path: dir.join(k) });
+        }
+    }
     let tmp = sibling(dir, "tmp");
     let _ = std::fs::remove_dir_all(&tmp);
     let result = (|| {
         std::fs::create_dir(&tmp).map_err(io(&tmp, "creating the folder"))?;
         write_fresh(&tmp, files)?;
-        write_file_atomic(&tmp.join(MARKER), &owner.marker_bytes())?;
+        write_file_atomic(&tmp.join(MARKER), &owner.marker_bytes(files))?;
         let old = sibling(dir, "old");
         if exists {
             let _ = std::fs::remove_dir_all(&old);
@@ -439,6 +564,14 @@ fn replace(
             return Err(io(dir, "moving the new result into place")(e));
         }
         if exists {
+            for k in &keep {
+                let to = dir.join(k);
+                if let Some(parent) = to.parent() {
+                    std::fs::create_dir_all(parent).map_err(io(parent, "creating the folder"))?;
+                }
+                // On failure the earlier folder stays, with what could not be moved.
+                std::fs::rename(old.join(k), &to).map_err(io(&to, "keeping the file"))?;
+            }
             std::fs::remove_dir_all(&old).map_err(io(&old, "removing the earlier result"))?;
         }
         Ok(())

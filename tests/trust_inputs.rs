@@ -325,3 +325,94 @@ fn a_later_run_removes_the_temporaries_of_a_stopped_one() {
         .stderr(predicate::str::contains("bpm simulate"));
     assert!(sim_dir.join("summary.json").exists() && !aside.exists());
 }
+
+fn design(spec: &Path, out: &Path, extra: &[&str]) -> assert_cmd::assert::Assert {
+    bpm()
+        .args(["design", "--quiet"])
+        .arg(spec)
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .assert()
+}
+
+/// Point 5: a result written into a subfolder of another result (`simulate --out ra/mysim` into
+/// the design folder `ra`, `merge --out s1/merged` into a shard folder) was deleted without a
+/// word when the outer command ran again, and so was a user's own `ra/notes.txt`. The nested
+/// write is refused; a re-run keeps what is not the earlier result's own, and drops only that.
+#[test]
+fn a_rerun_keeps_what_is_not_its_own_and_results_do_not_nest() {
+    let dir = TempDir::new("trust-nested");
+    let spec = Path::new(ROOT).join("specs/arm-prosthesis.toml");
+    let ra = dir.0.join("ra");
+    design(&spec, &ra, &[]).success();
+    let nested = ra.join("mysim");
+    bpm()
+        .args([
+            "simulate",
+            "--supply",
+            "207kPa",
+            "--inlet-area",
+            "0.00258cm2",
+        ])
+        .arg("--muscle")
+        .arg(ra.join("muscles/rank-1.toml"))
+        .arg("--out")
+        .arg(&nested)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("lies inside"))
+        .stderr(predicate::str::contains("bpm design"));
+    assert!(!nested.exists());
+    for shard in ["1/2", "2/2"] {
+        let s = dir.0.join(format!("s{}", &shard[..1]));
+        design(&spec, &s, &["--shard", shard]).success();
+    }
+    bpm()
+        .arg("merge")
+        .arg(dir.0.join("s1"))
+        .arg(dir.0.join("s2"))
+        .arg("--out")
+        .arg(dir.0.join("s1/merged"))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("lies inside"));
+    // A user's files beside and inside the result's folders survive a re-run.
+    write(&ra, "notes.txt", "mine");
+    std::fs::create_dir(ra.join("mine")).unwrap();
+    write(&ra, "mine/data.csv", "x");
+    write(&ra, "muscles/rank-1.notes", "tested");
+    design(&spec, &ra, &[]).success();
+    assert_eq!(
+        std::fs::read_to_string(ra.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    assert_eq!(
+        std::fs::read_to_string(ra.join("mine/data.csv")).unwrap(),
+        "x"
+    );
+    assert!(ra.join("muscles/rank-1.notes").exists());
+    // What the earlier result wrote and the new one does not is still dropped.
+    assert!(ra.join("muscles/rank-20.toml").exists());
+    let top3 = write(
+        &dir.0,
+        "top3.toml",
+        &std::fs::read_to_string(&spec)
+            .unwrap()
+            .replacen("top = 20", "top = 3", 1),
+    );
+    design(&top3, &ra, &["--force"]).success();
+    assert!(!ra.join("muscles/rank-20.toml").exists());
+    assert!(ra.join("notes.txt").exists() && ra.join("muscles/rank-1.notes").exists());
+    // A user's file where the new result puts one of its own is refused, and kept.
+    design(&top3, &ra, &[]).success();
+    write(&ra, "muscles/rank-5.toml", "my own");
+    design(&spec, &ra, &["--force"])
+        .code(2)
+        .stderr(predicate::str::contains("rank-5.toml"))
+        .stderr(predicate::str::contains("did not write"));
+    assert_eq!(
+        std::fs::read_to_string(ra.join("muscles/rank-5.toml")).unwrap(),
+        "my own"
+    );
+}
