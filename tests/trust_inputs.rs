@@ -416,3 +416,66 @@ fn a_rerun_keeps_what_is_not_its_own_and_results_do_not_nest() {
         "my own"
     );
 }
+
+/// Point 6: `simulate --muscle specA/muscles/rank-1.toml` and then `--muscle
+/// specB/muscles/rank-1.toml` both default to `bpm-out/simulate-rank-1`, and the marker said only
+/// "a simulation", so the second replaced the first; the same for `control simulate`. The marker
+/// names the input, and another input's result is refused; the same input's is replaced.
+#[test]
+fn a_default_folder_never_replaces_another_inputs_result() {
+    let dir = TempDir::new("trust-sim-owner");
+    let m = bpm_design::model::Muscle::doumit_pet(2.0, 0.019, 0.013, 0.020).unwrap();
+    let text = bpm_design::muscle_file::to_toml(&m, "n2_D1.9_E1.3_B2.0");
+    for spec in ["specA", "specB"] {
+        std::fs::create_dir_all(dir.0.join(spec).join("muscles")).unwrap();
+        write(&dir.0.join(spec), "muscles/rank-1.toml", &text);
+    }
+    let sim = |spec: &str, supply: &str| {
+        bpm()
+            .current_dir(&dir.0)
+            .args(["simulate", "--inlet-area", "0.00258cm2", "--supply", supply])
+            .args(["--muscle", &format!("{spec}/muscles/rank-1.toml")])
+            .assert()
+    };
+    let control = |spec: &str| {
+        bpm()
+            .current_dir(&dir.0)
+            .args(["control", "simulate", "--inlet-area", "0.00258cm2"])
+            .args([
+                "--supply",
+                "207kPa",
+                "--mass",
+                "4.6kg",
+                "--area-basis",
+                "gauge",
+            ])
+            .args([
+                "--setpoints",
+                "0s:2cm",
+                "--tune",
+                "auto",
+                "--duration",
+                "5s",
+            ])
+            .args(["--muscle", &format!("{spec}/muscles/rank-1.toml")])
+            .assert()
+    };
+    let summary = dir.0.join("bpm-out/simulate-rank-1/summary.json");
+    sim("specA", "207kPa").success();
+    sim("specA", "300kPa").success();
+    let a = std::fs::read(&summary).unwrap();
+    sim("specB", "207kPa")
+        .code(2)
+        .stderr(predicate::str::contains("specA/muscles/rank-1.toml"))
+        .stderr(predicate::str::contains("specB/muscles/rank-1.toml"))
+        .stderr(predicate::str::contains("--force"));
+    assert_eq!(std::fs::read(&summary).unwrap(), a);
+    let csummary = dir.0.join("bpm-out/control-rank-1/summary.json");
+    control("specA").success();
+    let a = std::fs::read(&csummary).unwrap();
+    control("specB")
+        .code(2)
+        .stderr(predicate::str::contains("specA/muscles/rank-1.toml"));
+    assert_eq!(std::fs::read(&csummary).unwrap(), a);
+    control("specA").success();
+}

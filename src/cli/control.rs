@@ -345,7 +345,7 @@ fn simulate(a: ControlSimulateArgs, ctx: Ctx) -> Result<(), CliError> {
     csim::check(&req).map_err(|e| input(anyhow::anyhow!("{e}")))?;
     let outcome = csim::run_loop(&req).map_err(|e| input(anyhow::anyhow!("{e}")))?;
     let files = csim::files(&req, &outcome).map_err(|e| CliError::Internal(anyhow::anyhow!(e)))?;
-    let owner = crate::output::Owner::new("control simulate", "a closed-loop simulation");
+    let owner = super::simulate::sim_owner("control simulate", a.muscle.as_deref(), &req.source);
     let out = a.out.clone().unwrap_or_else(|| {
         super::simulate::default_out("control", a.muscle.as_deref(), &req.source)
     });

@@ -192,7 +192,7 @@ pub(super) fn simulate(args: SimulateArgs, ctx: Ctx) -> Result<(), CliError> {
             flag: "--muscle",
         });
     }
-    let owner = crate::output::Owner::new("simulate", "a simulation");
+    let owner = sim_owner("simulate", args.muscle.as_deref(), &req.source);
     let out = args
         .out
         .clone()
@@ -233,6 +233,30 @@ fn friction_sharpness(k: &str) -> Result<f64, CliError> {
         }
     };
     Ok(x * factor)
+}
+
+/// The owner of a simulation's result folder: the command and its input, the muscle file by its
+/// canonical path or the prototype by its code. Two runs of one input replace each other's
+/// result; a run of another input (`specB/muscles/rank-1.toml` after `specA/muscles/rank-1.toml`,
+/// which share the default folder `bpm-out/simulate-rank-1`) is refused without `--force`.
+pub(super) fn sim_owner(
+    command: &str,
+    muscle: Option<&std::path::Path>,
+    source: &str,
+) -> crate::output::Owner {
+    let what = if command == "simulate" {
+        "a simulation"
+    } else {
+        "a closed-loop simulation"
+    };
+    let result = match muscle {
+        Some(m) => format!(
+            "{what} of the muscle file {}",
+            crate::output::canonical(m).display()
+        ),
+        None => format!("{what} of the prototype {source}"),
+    };
+    crate::output::Owner::new(command, result)
 }
 
 /// `bpm-out/COMMAND-NAME`, NAME the slug of the muscle file's stem or, with no `--muscle`, of
