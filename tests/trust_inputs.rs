@@ -479,3 +479,72 @@ fn a_default_folder_never_replaces_another_inputs_result() {
     assert_eq!(std::fs::read(&csummary).unwrap(), a);
     control("specA").success();
 }
+
+/// Point 8: `--mass 1e-300kg` stopped at "step size underflow at t = …", naming no flag; a mass
+/// below 1 g is refused up front, naming --mass and the range, in `simulate` and `control
+/// simulate` alike.
+#[test]
+fn an_absurd_mass_is_refused_naming_the_flag() {
+    let dir = TempDir::new("trust-mass");
+    let out = dir.0.join("o");
+    for mass in ["1e-300kg", "0.5g"] {
+        bpm()
+            .args(["simulate", "--prototype", "n2_D1.9_E1.3_B2.0"])
+            .args(["--supply", "207kPa", "--inlet-area", "0.00258cm2"])
+            .args(["--mass", mass])
+            .arg("--out")
+            .arg(&out)
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains("--mass"))
+            .stderr(predicate::str::contains("1 g"));
+        bpm()
+            .args(["control", "simulate", "--prototype", "n2_D1.9_E1.3_B2.0"])
+            .args(["--supply", "207kPa", "--inlet-area", "0.00258cm2"])
+            .args(["--mass", mass, "--setpoints", "0s:1cm", "--tune", "auto"])
+            .args(["--duration", "5s"])
+            .arg("--out")
+            .arg(&out)
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains("--mass"))
+            .stderr(predicate::str::contains("1 g"));
+    }
+    assert!(!out.exists());
+}
+
+/// Point 8: `validate` with a table of which no model evaluates a single row exited 0 with a
+/// report of blanks. It is bad input, naming the file and the first row's reason.
+#[test]
+fn validate_with_no_row_it_can_evaluate_is_bad_input() {
+    let dir = TempDir::new("trust-validate-none");
+    let t = write(
+        &dir.0,
+        "metres.csv",
+        "n,d_o_cm,end_cm,pressure_kpa,length_cm,max_force_n\n\
+         1,1.9,2.5,207,500,688\n1,1.9,2.5,207,400,600\n",
+    );
+    bpm()
+        .arg("validate")
+        .arg("--isometric")
+        .arg(&t)
+        .assert()
+        .code(2)
+        .stdout("")
+        .stderr(predicate::str::contains("metres.csv"))
+        .stderr(predicate::str::contains("any of its 2 rows"))
+        .stderr(predicate::str::contains("500.00 cm is outside"));
+    // One row it can evaluate is a validation.
+    let t = write(
+        &dir.0,
+        "one.csv",
+        "n,d_o_cm,end_cm,pressure_kpa,length_cm,max_force_n\n\
+         1,1.9,2.5,207,500,688\n1,1.9,2.5,207,15.5,688\n",
+    );
+    bpm()
+        .arg("validate")
+        .arg("--isometric")
+        .arg(&t)
+        .assert()
+        .success();
+}

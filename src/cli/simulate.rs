@@ -288,6 +288,19 @@ fn sim_error(e: crate::model::dynamics::SimError, args: &SimulateArgs) -> CliErr
         None => format!("--duration {}", args.duration),
     };
     let flag = match &e {
+        // A failure of the integrator: name what was simulated, so the message says which
+        // inputs to look at.
+        E::Model(crate::model::ModelError::Numerical(_)) => format!(
+            "the simulation of {} at --supply {}, --mass {}, --inlet-area {}",
+            match (&args.prototype, &args.muscle) {
+                (Some(code), _) => format!("--prototype {code}"),
+                (None, Some(path)) => format!("--muscle {}", path.display()),
+                (None, None) => "the muscle".into(),
+            },
+            args.valves.supply,
+            args.valves.mass,
+            args.valves.inlet_area
+        ),
         // A model error here comes from the muscle the user gave (a file or a code): bad input.
         E::Model(_) | E::Input(_) | E::CannotLift { .. } => return input(e),
         E::TooManySamples { .. } => given("sample-interval", &args.sample_interval),

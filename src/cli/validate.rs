@@ -159,6 +159,37 @@ pub(super) fn validate(args: ValidateArgs) -> Result<(), CliError> {
         &req.models,
         req.family.as_ref(),
     );
+    // A table of which no model evaluates a single row is bad input (wrong units or another
+    // muscle's table), not a validation: say so instead of a report of blanks with exit 0.
+    let rows = v.isometric.iter().chain(&v.concentric);
+    if rows.clone().next().is_some()
+        && rows
+            .clone()
+            .all(|r| r.predictions.iter().all(|(_, p)| p.is_err()))
+    {
+        let (table, first) = v
+            .isometric
+            .first()
+            .map(|r| (v.isometric_source.clone(), r))
+            .or_else(|| {
+                v.concentric
+                    .first()
+                    .map(|r| (v.concentric_source.clone(), r))
+            })
+            .expect("a row");
+        let why = first
+            .predictions
+            .iter()
+            .find_map(|(id, p)| p.as_ref().err().map(|e| format!("{id}: {e}")))
+            .unwrap_or_else(|| "no model was asked for".into());
+        return Err(input(anyhow::anyhow!(
+            "{}: no model could evaluate any of its {} rows; the first says {why}. Check the \
+             units of the columns: length_cm in cm and pressure_kpa in gauge kPa, e.g. 15.5 \
+             and 207 in the thesis's first isometric row",
+            table.unwrap_or_else(|| "the tables".into()),
+            v.isometric.len() + v.concentric.len()
+        )));
+    }
     if let (Some(fit), Some(iso)) = (&req.cv_fit, &req.isometric) {
         let cv = crate::validate::cv::cross_validate(iso, req.concentric.as_ref(), fit)
             .map_err(|e| input(anyhow::anyhow!("--cv prototype: {e}")))?;

@@ -78,6 +78,12 @@ pub const MAX_SAMPLES: usize = 20_000;
 /// refused with [`SimError::TooLong`].
 pub const MAX_DURATION_S: f64 = 1.0e6;
 
+/// The lightest hung mass a run accepts, kg (1 g). Below it the load is lighter than a muscle's
+/// own end fittings, which the model leaves out, so the motion computed is not the muscle's; and
+/// the motion's time constant shrinks with the square root of the mass until the integrator's
+/// steps underflow (`--mass 1e-300kg` stopped at "step size underflow").
+pub const MIN_MASS_KG: f64 = 1e-3;
+
 /// The default budget of accepted integration steps of one run (a count; about 3 s of work).
 pub const MAX_STEPS: usize = 1_000_000;
 
@@ -126,6 +132,13 @@ pub(super) fn check(cfg: &SimConfig) -> Result<(), SimError> {
     if !pos(cfg.mass_kg) {
         return bad(format!(
             "mass {} must be greater than zero, e.g. 4.6 kg",
+            q(cfg.mass_kg, Dimension::Mass)
+        ));
+    }
+    if cfg.mass_kg < MIN_MASS_KG {
+        return bad(format!(
+            "the hung mass {} (--mass) is below the lightest the model simulates, 1 g: a lighter load is lighter \
+             than the muscle's own end fittings, which the model leaves out; e.g. 4.6 kg",
             q(cfg.mass_kg, Dimension::Mass)
         ));
     }

@@ -86,8 +86,8 @@ mod run;
 mod tank;
 
 pub use config::{
-    FINEST_DEFAULT_SAMPLE_S, MAX_DURATION_S, MAX_SAMPLES, MAX_STEPS, Phase, PhaseKind, SimConfig,
-    default_sample_interval, sample_rows,
+    FINEST_DEFAULT_SAMPLE_S, MAX_DURATION_S, MAX_SAMPLES, MAX_STEPS, MIN_MASS_KG, Phase, PhaseKind,
+    SimConfig, default_sample_interval, sample_rows,
 };
 pub use controlled::{
     Command, ControlPlan, ControlledResult, Controller, MAX_PERIODS, Observation,
