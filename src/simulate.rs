@@ -46,7 +46,23 @@ pub fn parse_prototype(code: &str) -> Result<(f64, f64, f64, f64), String> {
     let example = "e.g. n2_D1.9_E1.3_B2.0 (turns, D_o cm, end fixture cm, bladder cm)";
     let mut turns = None;
     let (mut d_o, mut end, mut bladder) = (None, None, Some(2.0));
+    // Which part letters have been seen: a second n, D, E or B would silently win over the first.
+    let mut seen: Vec<char> = Vec::new();
     for part in code.split(['_', ' ']).filter(|p| !p.is_empty()) {
+        let letter = if part.ends_with('n') && !part.starts_with('n') {
+            Some('n')
+        } else {
+            part.chars().next().filter(|c| "nDEB".contains(*c))
+        };
+        if let Some(l) = letter {
+            if seen.contains(&l) {
+                return Err(format!(
+                    "prototype \"{code}\": the part {l} is given twice (\"{part}\" is the second); \
+                     give each part once, {example}"
+                ));
+            }
+            seen.push(l);
+        }
         let num = |s: &str| {
             s.parse::<f64>().map_err(|_| {
                 format!("prototype \"{code}\": \"{part}\" is not a valid part; {example}")

@@ -548,3 +548,86 @@ fn validate_with_no_row_it_can_evaluate_is_bad_input() {
         .assert()
         .success();
 }
+
+/// Point 7: absurd input that was read without a word is bad input (exit 2), with the valid
+/// range or the right form: a CSV with both `length_cm` and `length_m` or a column twice, a
+/// pressure of 5·10⁵ kPa (predicted 0 N), a prototype code with a part twice (the last won),
+/// `--shard 1/99999999999`, `export --max-pressure 1e300 kPa` (a map of zeros).
+#[test]
+fn absurd_input_is_refused_with_the_valid_range() {
+    let dir = TempDir::new("trust-absurd");
+    let out = dir.0.join("out");
+    let csv = |name: &str, text: &str| write(&dir.0, name, text).to_str().unwrap().to_string();
+    let both = csv(
+        "both.csv",
+        "length_cm,length_m,pressure_kpa,force_n\n15,0.15,207,300\n",
+    );
+    let twice = csv(
+        "twice.csv",
+        "length_cm,pressure_kpa,force_n,force_n\n15,207,300,3\n",
+    );
+    let pa = csv(
+        "pascal.csv",
+        "n,d_o_cm,end_cm,length_cm,pressure_kpa,force_n\n2,1.9,1.3,15,500000,300\n",
+    );
+    let o = out.to_str().unwrap();
+    let spec = format!("{ROOT}/specs/arm-prosthesis.toml");
+    let xml = format!("{o}.xml");
+    let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
+        (
+            vec!["calibrate", "--data", &both, "--out", o],
+            vec!["both.csv", "line 1", "\"length_cm\" and \"length_m\""],
+        ),
+        (
+            vec!["calibrate", "--data", &twice, "--out", o],
+            vec!["twice.csv", "\"force_n\" appears twice", "columns 3 and 4"],
+        ),
+        (
+            vec!["predict", "--data", &pa, "--out", o],
+            vec!["pascal.csv", "row 1", "pressure_kpa", "at most 10 000 kPa"],
+        ),
+        (
+            vec![
+                "simulate",
+                "--prototype",
+                "n2_D1.9_E1.3_B2.0_B3.0",
+                "--supply",
+                "207kPa",
+                "--inlet-area",
+                "0.00258cm2",
+                "--out",
+                o,
+            ],
+            vec![
+                "--prototype",
+                "the part B is given twice",
+                "n2_D1.9_E1.3_B2.0",
+            ],
+        ),
+        (
+            vec!["design", "--shard", "1/99999999999", &spec, "--out", o],
+            vec!["--shard", "10000"],
+        ),
+        (
+            vec![
+                "export",
+                "--prototype",
+                "n2_D1.9_E1.3_B2.0",
+                "--to",
+                "mujoco",
+                "--max-pressure",
+                "1e300 kPa",
+                "--out",
+                &xml,
+            ],
+            vec!["--max-pressure", "10 MPa", "250 kPa"],
+        ),
+    ];
+    for (args, says) in cases {
+        let mut a = bpm().args(&args).assert().code(2);
+        for s in says {
+            a = a.stderr(predicate::str::contains(s));
+        }
+    }
+    assert_eq!(names(&dir.0), ["both.csv", "pascal.csv", "twice.csv"]);
+}

@@ -120,6 +120,17 @@ impl Layout {
         if !has("length_cm") && !has("length_m") {
             return Err(missing("length_cm", required));
         }
+        // Two columns for one quantity: which one holds the measurement is not for bpm to guess.
+        for (a, b) in [("length_cm", "length_m"), ("force_n", "max_force_n")] {
+            if has(a) && has(b) {
+                return Err(CalibrateError::Data(DataError::BadHeader {
+                    file: source.to_string(),
+                    message: format!(
+                        "both \"{a}\" and \"{b}\" are given; give one of them, e.g. only {a}"
+                    ),
+                }));
+            }
+        }
         if !has("pressure_kpa") {
             return Err(missing("pressure_kpa", required));
         }
@@ -163,6 +174,14 @@ impl Layout {
         let p_kpa = cells.need(2)?;
         if p_kpa < 0.0 {
             return Err(cells.range(2, p_kpa, "a gauge pressure ≥ 0 kPa"));
+        }
+        if p_kpa * 1e3 > crate::model::MAX_GAUGE_PRESSURE_PA {
+            return Err(cells.range(
+                2,
+                p_kpa,
+                "a gauge pressure of at most 10 000 kPa (10 MPa: pneumatic muscles work below \
+                 1 MPa; is the column in Pa?), e.g. 207",
+            ));
         }
         let force_n = match self.force_col {
             Some(i) if self.require_force => Some(cells.need(i)?),

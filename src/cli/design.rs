@@ -52,6 +52,13 @@ fn parse_shard(s: &str) -> Result<Shard, CliError> {
     if index == 0 || count == 0 || index > count {
         return Err(bad());
     }
+    if count > crate::sweep::MAX_SHARDS {
+        return Err(input(anyhow::anyhow!(
+            "--shard: \"{s}\" splits the sweep into {count} shards, more than the {} a sweep may \
+             be split into; e.g. --shard 2/8",
+            crate::sweep::MAX_SHARDS
+        )));
+    }
     Ok(Shard { index, count })
 }
 

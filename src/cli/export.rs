@@ -171,6 +171,14 @@ pub(super) fn export(args: ExportArgs, ctx: Ctx) -> Result<(), CliError> {
         Dimension::Pressure,
         "250 kPa",
     )?;
+    if limit > crate::model::MAX_GAUGE_PRESSURE_PA {
+        return Err(input(anyhow::anyhow!(
+            "--max-pressure {}: above 10 MPa, the highest gauge pressure bpm accepts (pneumatic \
+             muscles work below 1 MPa; the thesis's limit is 250 kPa), e.g. --max-pressure \
+             \"250 kPa\"",
+            args.max_pressure
+        )));
+    }
     let mass = positive("mass", &args.mass, Dimension::Mass, "4.6 kg")?;
     let (muscle, source) =
         super::simulate::named_muscle(args.prototype.as_deref(), args.muscle.as_deref())?

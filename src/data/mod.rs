@@ -39,6 +39,14 @@ pub enum DataError {
         /// The header as found.
         found: String,
     },
+    /// The header names a column twice, or two columns for one quantity.
+    #[error("{file}: line 1 (the header): {message}")]
+    BadHeader {
+        /// File name.
+        file: String,
+        /// What is wrong, with an example of right.
+        message: String,
+    },
     /// A cell that must be a number is not.
     #[error(
         "{file}: row {row} (line {line}), column \"{column}\": \"{value}\" is not a number (e.g. {example})"
@@ -109,6 +117,20 @@ pub fn parse_table(source: &str, text: &str, spec: &[Column]) -> Result<Table, D
     };
     let headers = rdr.headers().map_err(unreadable)?.clone();
     let names: Vec<String> = headers.iter().map(|h| h.to_string()).collect();
+    // A column named twice would be read from one of the two without a word.
+    for (j, h) in names.iter().enumerate() {
+        if let Some(i) = names[..j].iter().position(|x| x == h && !x.is_empty()) {
+            return Err(DataError::BadHeader {
+                file: source.to_string(),
+                message: format!(
+                    "the column \"{h}\" appears twice (columns {} and {}); name each column \
+                     once, e.g. n,d_o_cm,end_cm,pressure_kpa,length_cm,max_force_n",
+                    i + 1,
+                    j + 1
+                ),
+            });
+        }
+    }
     let mut index = Vec::with_capacity(spec.len());
     for c in spec {
         let pos = names.iter().position(|h| h == c.name);

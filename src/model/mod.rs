@@ -33,6 +33,13 @@ use thiserror::Error;
 /// Standard atmosphere, Pa. Used to turn gauge pressures into absolute ones.
 pub const ATMOSPHERE_PA: f64 = 101_325.0;
 
+/// The highest gauge pressure an input may give, Pa (10 MPa, 100 bar). Braided pneumatic muscles
+/// work at up to about 0.6–0.8 MPa (the thesis's 250 kPa limit, Festo's 6 bar); shop air is at
+/// most 1.6 MPa, and bladder and braid burst long before 10 MPa. A higher value is a unit slip
+/// (kPa for Pa), not a muscle: `--max-pressure 1e300 kPa` wrote a map of zeros, and a table row
+/// of 5·10⁵ kPa predicted 0 N.
+pub const MAX_GAUGE_PRESSURE_PA: f64 = 10e6;
+
 /// Steps of the coarse scan that brackets the hanging-mass equilibrium.
 pub(crate) const EQUILIBRIUM_SCAN_STEPS: usize = 400;
 

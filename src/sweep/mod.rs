@@ -43,6 +43,11 @@ pub struct Shard {
     pub count: u64,
 }
 
+/// The most shards a sweep may be split into. Each shard is one run and one folder that `bpm merge`
+/// reads back; 10 000 is far more machines than a sweep is ever spread over, and keeps a merge's
+/// list of folders (and the shard numbers in folder names) bounded.
+pub const MAX_SHARDS: u64 = 10_000;
+
 impl Shard {
     /// The whole grid.
     pub const ALL: Shard = Shard { index: 1, count: 1 };
