@@ -55,10 +55,11 @@ pub fn parse(file: &str, text: &str) -> Result<Muscle, MuscleFileError> {
             message: e.message().trim().to_string(),
         }
     })?;
-    m.validate().map_err(|source| MuscleFileError::Invalid {
-        file: file.to_string(),
-        source,
-    })?;
+    m.validate_physical()
+        .map_err(|source| MuscleFileError::Invalid {
+            file: file.to_string(),
+            source,
+        })?;
     Ok(m)
 }
 

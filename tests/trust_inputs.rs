@@ -631,3 +631,75 @@ fn absurd_input_is_refused_with_the_valid_range() {
     }
     assert_eq!(names(&dir.0), ["both.csv", "pascal.csv", "twice.csv"]);
 }
+
+/// Point 7: muscle files were checked only as "finite and positive": a 1 µm bladder gave
+/// 2.8·10⁷ N, a fibre modulus of 1 Pa 0 N, and a 1 km bladder was accepted. Each is refused,
+/// naming the file, the key and the range with its reason; the thesis prototype still loads.
+#[test]
+fn a_muscle_file_outside_the_physical_ranges_is_refused() {
+    let dir = TempDir::new("trust-muscle-ranges");
+    let m = bpm_design::model::Muscle::doumit_pet(2.0, 0.019, 0.013, 0.020).unwrap();
+    let text = bpm_design::muscle_file::to_toml(&m, "n2_D1.9_E1.3_B2.0");
+    let set = |key: &str, value: &str| -> String {
+        let mut section = "";
+        text.lines()
+            .map(|l| {
+                if l.starts_with('[') {
+                    section = l;
+                }
+                let (sec, k) = key.split_once('.').unwrap_or(("", key));
+                let here = sec.is_empty() || section == format!("[{sec}]");
+                if here && l.starts_with(&format!("{k} =")) {
+                    format!("{k} = {value}")
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    let cases = [
+        (
+            set("bladder.diameter_m", "1e-6").replace("thickness_m = 0.001", "thickness_m = 1e-7"),
+            "bladder.diameter_m",
+            "1 mm to 50 cm",
+        ),
+        (
+            set("braid.fibre_modulus_pa", "1.0"),
+            "braid.fibre_modulus_pa",
+            "100 MPa to 1 TPa",
+        ),
+        (
+            set("bladder.length_m", "1000.0"),
+            "bladder.length_m",
+            "20 m",
+        ),
+    ];
+    let ok = write(&dir.0, "ok.toml", &text);
+    let sim = |muscle: &Path| {
+        bpm()
+            .args([
+                "simulate",
+                "--supply",
+                "207kPa",
+                "--inlet-area",
+                "0.00258cm2",
+            ])
+            .arg("--muscle")
+            .arg(muscle)
+            .arg("--out")
+            .arg(dir.0.join("out"))
+            .assert()
+    };
+    for (i, (body, key, range)) in cases.iter().enumerate() {
+        assert_ne!(body, &text, "{key} not replaced");
+        let f = write(&dir.0, &format!("bad-{i}.toml"), body);
+        sim(&f)
+            .code(2)
+            .stderr(predicate::str::contains(format!("bad-{i}.toml")))
+            .stderr(predicate::str::contains(*key))
+            .stderr(predicate::str::contains(*range));
+        assert!(!dir.0.join("out").exists());
+    }
+    sim(&ok).success();
+}

@@ -240,6 +240,21 @@ pub fn pet_band_cover_m(d_o_m: f64) -> f64 {
     c19 * (d_o_m / 0.019).powf(alpha)
 }
 
+/// The smallest diameter (bladder, end fixture) of a muscle a user describes, m: about the size of
+/// the smallest braided muscles made (micro-McKibben, about 1 mm across).
+pub const MIN_DIAMETER_M: f64 = 1e-3;
+/// The largest diameter, m: five times the largest braided muscles made (about 10 cm across).
+pub const MAX_DIAMETER_M: f64 = 0.5;
+/// The shortest bladder or fibre, m.
+pub const MIN_LENGTH_M: f64 = 1e-3;
+/// The longest bladder or fibre, m: twice the longest commercial muscles (about 9 m).
+pub const MAX_LENGTH_M: f64 = 20.0;
+/// The softest braid fibre, Pa: below polyethylene's 0.2 GPa a fibre stretches instead of
+/// turning pressure into pull (a modulus of 1 Pa predicted 0 N).
+pub const MIN_FIBRE_MODULUS_PA: f64 = 100e6;
+/// The stiffest braid fibre, Pa: above carbon fibre's 0.9 TPa.
+pub const MAX_FIBRE_MODULUS_PA: f64 = 1e12;
+
 impl Muscle {
     /// Validate and build a muscle description.
     pub fn new(
@@ -297,6 +312,65 @@ impl Muscle {
     /// Check every field against its physical range.
     pub fn validate(&self) -> Result<(), ModelError> {
         self.validate_with_max_diameter(None)
+    }
+
+    /// [`Muscle::validate`] and the physical ranges of a muscle a user describes (a muscle file):
+    /// sizes and a fibre stiffness that a braided pneumatic muscle can have. The model would
+    /// compute numbers outside them (a 1 µm bladder gave 2.8·10⁷ N, a fibre modulus of 1 Pa 0 N),
+    /// but they would describe no muscle; such a value is a unit slip.
+    pub fn validate_physical(&self) -> Result<(), ModelError> {
+        self.validate()?;
+        let range = |name: &'static str, value: f64, lo: f64, hi: f64, why: &str| {
+            if (lo..=hi).contains(&value) {
+                Ok(())
+            } else {
+                Err(ModelError::InvalidParameter {
+                    name,
+                    value,
+                    expected: format!("a value in [{lo}, {hi}] ({why})"),
+                })
+            }
+        };
+        let why_d = "1 mm to 50 cm: the smallest braided muscles made are about 1 mm across, \
+                     the largest about 10 cm; is the value in m?";
+        let why_l =
+            "1 mm to 20 m: the longest commercial muscles are about 9 m; is the value in m?";
+        range(
+            "bladder.diameter_m",
+            self.bladder.diameter_m,
+            MIN_DIAMETER_M,
+            MAX_DIAMETER_M,
+            why_d,
+        )?;
+        range(
+            "end_diameter_m",
+            self.end_diameter_m,
+            MIN_DIAMETER_M,
+            MAX_DIAMETER_M,
+            why_d,
+        )?;
+        range(
+            "bladder.length_m",
+            self.bladder.length_m,
+            MIN_LENGTH_M,
+            MAX_LENGTH_M,
+            why_l,
+        )?;
+        range(
+            "braid.fibre_length_m",
+            self.braid.fibre_length_m,
+            MIN_LENGTH_M,
+            MAX_LENGTH_M,
+            why_l,
+        )?;
+        range(
+            "braid.fibre_modulus_pa",
+            self.braid.fibre_modulus_pa,
+            MIN_FIBRE_MODULUS_PA,
+            MAX_FIBRE_MODULUS_PA,
+            "100 MPa to 1 TPa: braid fibres run from polyethylene (about 0.2 GPa) through PET \
+             (3 GPa, the thesis's) to carbon (up to 0.9 TPa); is the value in Pa?",
+        )
     }
 
     /// [`Muscle::validate`] with D_max (4-11) of this braid already known (as the cone generator
