@@ -703,3 +703,28 @@ fn a_muscle_file_outside_the_physical_ranges_is_refused() {
     }
     sim(&ok).success();
 }
+
+/// Point 7: rank weights of 1e308 made every score infinite. A weight above the largest
+/// (1e6; weights are relative) is refused at its line in the spec.
+#[test]
+fn rank_weights_that_overflow_the_score_are_refused() {
+    let dir = TempDir::new("trust-weights");
+    let spec = std::fs::read_to_string(Path::new(ROOT).join("specs/arm-prosthesis.toml")).unwrap();
+    assert!(spec.contains("objective = \"air_per_stroke\""));
+    let huge = write(
+        &dir.0,
+        "huge.toml",
+        &spec.replace(
+            "objective = \"air_per_stroke\"",
+            "weights = { air_per_stroke = 1e308, length = 1e308 }",
+        ),
+    );
+    design(&huge, &dir.0.join("out"), &[])
+        .code(2)
+        .stderr(predicate::str::contains("huge.toml:28"))
+        .stderr(predicate::str::contains(
+            "rank.weights.air_per_stroke: 1e308",
+        ))
+        .stderr(predicate::str::contains("relative"));
+    assert!(!dir.0.join("out").exists());
+}

@@ -23,6 +23,11 @@ use crate::units::Dimension;
 use std::path::Path;
 use toml::Spanned;
 
+/// The largest `[rank] weights` value. Weights are relative (only their ratios matter), so a
+/// million to one is more than any ranking needs; far larger ones overflow the score (weights of
+/// 1e308 made every candidate's score infinite, so the ranking ranked nothing).
+pub const MAX_RANK_WEIGHT: f64 = 1e6;
+
 impl Validator<'_> {
     /// The whole spec, section by section; the first problem found is the error.
     pub(super) fn validate(&self, raw: RawSpec, base: &Path) -> Result<DesignSpec, SpecError> {
@@ -377,7 +382,8 @@ impl Validator<'_> {
         }
     }
 
-    /// `[rank] weights`: a table of objectives and their weights, at least one positive.
+    /// `[rank] weights`: a table of objectives and their weights, at least one positive and none
+    /// above [`MAX_RANK_WEIGHT`].
     fn weights(&self, w: &Sv, mode: &Mode) -> Result<Objective, SpecError> {
         let toml::Value::Table(t) = w.get_ref() else {
             return Err(self.err(w.span(), "rank.weights: expected a table, e.g. weights = { air_per_stroke = 1.0, length = 0.5 }".into()));
@@ -400,6 +406,16 @@ impl Validator<'_> {
                 return Err(self.err(
                     w.span(),
                     format!("rank.weights.{k}: weights must not be negative"),
+                ));
+            }
+            if x > MAX_RANK_WEIGHT {
+                return Err(self.err(
+                    w.span(),
+                    format!(
+                        "rank.weights.{k}: {x:e} is above {MAX_RANK_WEIGHT:e}, the largest weight; \
+                         weights are relative (only their ratios matter), so give e.g. 1.0 and \
+                         0.5"
+                    ),
                 ));
             }
             out.push((obj, x));
