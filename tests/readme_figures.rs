@@ -172,7 +172,12 @@ fn export_fit_errors_match_bpm_export() {
         "n1_D1.9_E2.5_B2.0",
     ] {
         let mut cells = Vec::new();
-        for (to, file) in [("opensim", "m.osim"), ("mujoco", "m.xml")] {
+        // One stem per format: each export's m-FORMAT.fit.json is its own (bpm export refuses to
+        // replace another format's fit file beside the same stem).
+        for (to, file, fit_file) in [
+            ("opensim", "m-opensim.osim", "m-opensim.fit.json"),
+            ("mujoco", "m-mujoco.xml", "m-mujoco.fit.json"),
+        ] {
             bpm()
                 .args([
                     "export",
@@ -187,7 +192,7 @@ fn export_fit_errors_match_bpm_export() {
                 .assert()
                 .success();
             let fit: Value =
-                serde_json::from_str(&std::fs::read_to_string(dir.0.join("m.fit.json")).unwrap())
+                serde_json::from_str(&std::fs::read_to_string(dir.0.join(fit_file)).unwrap())
                     .unwrap();
             for f in fit["fits"].as_array().unwrap() {
                 cells.push(fit_cell(f));
