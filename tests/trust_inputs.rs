@@ -622,6 +622,20 @@ fn absurd_input_is_refused_with_the_valid_range() {
             ],
             vec!["--max-pressure", "10 MPa", "250 kPa"],
         ),
+        (
+            vec![
+                "simulate",
+                "--prototype",
+                "n2_D1.9_E1.3_B2.0",
+                "--supply",
+                "5e5kPa",
+                "--inlet-area",
+                "0.00258cm2",
+                "--out",
+                o,
+            ],
+            vec!["--supply 5e5kPa", "10 MPa"],
+        ),
     ];
     for (args, says) in cases {
         let mut a = bpm().args(&args).assert().code(2);

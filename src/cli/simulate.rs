@@ -87,8 +87,16 @@ impl ValveArgs {
     pub(super) fn resolve(&self) -> Result<Valves, CliError> {
         use crate::units::Dimension;
         let inlet_m2 = quantity("inlet-area", &self.inlet_area, Dimension::Area)?;
+        let supply_pa = quantity("supply", &self.supply, Dimension::Pressure)?;
+        if supply_pa > crate::model::MAX_GAUGE_PRESSURE_PA {
+            return Err(input(anyhow::anyhow!(
+                "--supply {}: above 10 MPa, the highest gauge pressure bpm accepts (pneumatic \
+                 muscles work below 1 MPa), e.g. --supply 207kPa",
+                self.supply
+            )));
+        }
         Ok(Valves {
-            supply_pa: quantity("supply", &self.supply, Dimension::Pressure)?,
+            supply_pa,
             mass_kg: quantity("mass", &self.mass, Dimension::Mass)?,
             inlet_m2,
             exhaust_m2: self
