@@ -55,19 +55,22 @@ pub fn parse(file: &str, text: &str) -> Result<Muscle, MuscleFileError> {
             message: e.message().trim().to_string(),
         }
     })?;
-    m.validate().map_err(|source| MuscleFileError::Invalid {
-        file: file.to_string(),
-        source,
-    })?;
+    m.validate_physical()
+        .map_err(|source| MuscleFileError::Invalid {
+            file: file.to_string(),
+            source,
+        })?;
     Ok(m)
 }
 
 /// Read a muscle TOML file.
 pub fn load(path: &Path) -> Result<Muscle, MuscleFileError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| MuscleFileError::Unreadable {
-        file: file.clone(),
-        reason: e.to_string(),
+    let text = crate::input::read_text(path, crate::input::Kind::Muscle).map_err(|e| {
+        MuscleFileError::Unreadable {
+            file: file.clone(),
+            reason: e,
+        }
     })?;
     parse(&file, &text)
 }

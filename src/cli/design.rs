@@ -52,6 +52,13 @@ fn parse_shard(s: &str) -> Result<Shard, CliError> {
     if index == 0 || count == 0 || index > count {
         return Err(bad());
     }
+    if count > crate::sweep::MAX_SHARDS {
+        return Err(input(anyhow::anyhow!(
+            "--shard: \"{s}\" splits the sweep into {count} shards, more than the {} a sweep may \
+             be split into; e.g. --shard 2/8",
+            crate::sweep::MAX_SHARDS
+        )));
+    }
     Ok(Shard { index, count })
 }
 
@@ -214,7 +221,7 @@ pub(super) fn design(args: DesignArgs, ctx: Ctx) -> Result<(), CliError> {
     }
     for path in &args.specs {
         loaded.push(
-            std::fs::read_to_string(path)
+            crate::input::read_text(path, crate::input::Kind::Spec)
                 .map_err(|e| {
                     input(anyhow::anyhow!(
                         "{}: cannot read the spec: {e}",

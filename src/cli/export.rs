@@ -171,6 +171,14 @@ pub(super) fn export(args: ExportArgs, ctx: Ctx) -> Result<(), CliError> {
         Dimension::Pressure,
         "250 kPa",
     )?;
+    if limit > crate::model::MAX_GAUGE_PRESSURE_PA {
+        return Err(input(anyhow::anyhow!(
+            "--max-pressure {}: above 10 MPa, the highest gauge pressure bpm accepts (pneumatic \
+             muscles work below 1 MPa; the thesis's limit is 250 kPa), e.g. --max-pressure \
+             \"250 kPa\"",
+            args.max_pressure
+        )));
+    }
     let mass = positive("mass", &args.mass, Dimension::Mass, "4.6 kg")?;
     let (muscle, source) =
         super::simulate::named_muscle(args.prototype.as_deref(), args.muscle.as_deref())?
@@ -197,8 +205,46 @@ pub(super) fn export(args: ExportArgs, ctx: Ctx) -> Result<(), CliError> {
             flag: "--muscle",
         })
         .collect();
+    if !ctx.force {
+        fit_file_is_ours(&files, exporter)?;
+    }
     write_files(ctx, &files, &inputs)?;
     write_stdout(&report(&job.range, &rendered))
+}
+
+/// Refuse to replace the `.fit.json` that another format's export wrote beside the same stem
+/// (`--to mujoco --out m.xml` then `--to opensim --out m.osim` both write `m.fit.json`): the
+/// first export's fit would be lost while its model stays.
+fn fit_file_is_ours(
+    files: &[(PathBuf, Vec<u8>)],
+    exporter: &dyn export::Exporter,
+) -> Result<(), CliError> {
+    for (p, _) in files {
+        let Some(stem) = p.to_str().and_then(|t| t.strip_suffix(".fit.json")) else {
+            continue;
+        };
+        let Ok(text) = crate::input::read_text(p, crate::input::Kind::Json) else {
+            continue;
+        };
+        let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) else {
+            continue;
+        };
+        let Some(main) = v["files"].get(0).and_then(|f| f.as_str()) else {
+            continue;
+        };
+        if main != exporter.suffix() {
+            return Err(input(anyhow::anyhow!(
+                "{}: holds the fit of the export {stem}{main} beside it; this {} export would \
+                 replace it. Choose another --out, e.g. --out {stem}-{}{}, or give --force to \
+                 replace it",
+                p.display(),
+                exporter.name(),
+                exporter.name(),
+                exporter.suffix()
+            )));
+        }
+    }
+    Ok(())
 }
 
 fn report(r: &OperatingRange, rendered: &export::Rendered) -> String {

@@ -87,8 +87,16 @@ impl ValveArgs {
     pub(super) fn resolve(&self) -> Result<Valves, CliError> {
         use crate::units::Dimension;
         let inlet_m2 = quantity("inlet-area", &self.inlet_area, Dimension::Area)?;
+        let supply_pa = quantity("supply", &self.supply, Dimension::Pressure)?;
+        if supply_pa > crate::model::MAX_GAUGE_PRESSURE_PA {
+            return Err(input(anyhow::anyhow!(
+                "--supply {}: above 10 MPa, the highest gauge pressure bpm accepts (pneumatic \
+                 muscles work below 1 MPa), e.g. --supply 207kPa",
+                self.supply
+            )));
+        }
         Ok(Valves {
-            supply_pa: quantity("supply", &self.supply, Dimension::Pressure)?,
+            supply_pa,
             mass_kg: quantity("mass", &self.mass, Dimension::Mass)?,
             inlet_m2,
             exhaust_m2: self
@@ -192,7 +200,7 @@ pub(super) fn simulate(args: SimulateArgs, ctx: Ctx) -> Result<(), CliError> {
             flag: "--muscle",
         });
     }
-    let owner = crate::output::Owner::new("simulate", "a simulation");
+    let owner = sim_owner("simulate", args.muscle.as_deref(), &req.source);
     let out = args
         .out
         .clone()
@@ -235,6 +243,30 @@ fn friction_sharpness(k: &str) -> Result<f64, CliError> {
     Ok(x * factor)
 }
 
+/// The owner of a simulation's result folder: the command and its input, the muscle file by its
+/// canonical path or the prototype by its code. Two runs of one input replace each other's
+/// result; a run of another input (`specB/muscles/rank-1.toml` after `specA/muscles/rank-1.toml`,
+/// which share the default folder `bpm-out/simulate-rank-1`) is refused without `--force`.
+pub(super) fn sim_owner(
+    command: &str,
+    muscle: Option<&std::path::Path>,
+    source: &str,
+) -> crate::output::Owner {
+    let what = if command == "simulate" {
+        "a simulation"
+    } else {
+        "a closed-loop simulation"
+    };
+    let result = match muscle {
+        Some(m) => format!(
+            "{what} of the muscle file {}",
+            crate::output::canonical(m).display()
+        ),
+        None => format!("{what} of the prototype {source}"),
+    };
+    crate::output::Owner::new(command, result)
+}
+
 /// `bpm-out/COMMAND-NAME`, NAME the slug of the muscle file's stem or, with no `--muscle`, of
 /// `source` (the prototype code); the folder `simulate` and `control simulate` write by default.
 pub(super) fn default_out(
@@ -264,6 +296,19 @@ fn sim_error(e: crate::model::dynamics::SimError, args: &SimulateArgs) -> CliErr
         None => format!("--duration {}", args.duration),
     };
     let flag = match &e {
+        // A failure of the integrator: name what was simulated, so the message says which
+        // inputs to look at.
+        E::Model(crate::model::ModelError::Numerical(_)) => format!(
+            "the simulation of {} at --supply {}, --mass {}, --inlet-area {}",
+            match (&args.prototype, &args.muscle) {
+                (Some(code), _) => format!("--prototype {code}"),
+                (None, Some(path)) => format!("--muscle {}", path.display()),
+                (None, None) => "the muscle".into(),
+            },
+            args.valves.supply,
+            args.valves.mass,
+            args.valves.inlet_area
+        ),
         // A model error here comes from the muscle the user gave (a file or a code): bad input.
         E::Model(_) | E::Input(_) | E::CannotLift { .. } => return input(e),
         E::TooManySamples { .. } => given("sample-interval", &args.sample_interval),
