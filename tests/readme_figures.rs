@@ -430,3 +430,85 @@ fn friction_range_figures_match_bpm_validate_muscle() {
         assert!(readme.contains(&figures), "the README lacks {figures}");
     }
 }
+
+/// The prediction-band table of the validate section: coverage and median half-widths as
+/// `bpm validate --band "90 %" --cv prototype --model force-based` gives them.
+#[test]
+fn band_table_matches_bpm_validate_band() {
+    let out = bpm()
+        .args([
+            "validate",
+            "--band",
+            "90 %",
+            "--cv",
+            "prototype",
+            "--model",
+            "force-based",
+        ])
+        .args(["--format", "json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let b = &v["summary"]["force-based"]["band"];
+    let cov = |k: &str| {
+        format!(
+            "{:.1} % of {} rows",
+            b[k]["coverage_pct"].as_f64().unwrap(),
+            b[k]["rows"]
+        )
+    };
+    let iso = format!(
+        "| isometric force | {} | {} | ±{:.1} N, {:.1} % of the force |",
+        cov("isometric"),
+        cov("isometric_held_out"),
+        b["isometric_held_out"]["median_half_width"]
+            .as_f64()
+            .unwrap(),
+        b["isometric_held_out"]["median_half_width_pct"]
+            .as_f64()
+            .unwrap()
+    );
+    let con = format!(
+        "| contraction | {} | {} | ±{:.2} cm |",
+        cov("concentric"),
+        cov("concentric_held_out"),
+        b["concentric_held_out"]["median_half_width"]
+            .as_f64()
+            .unwrap()
+    );
+    let text = readme();
+    for line in [iso, con] {
+        assert!(text.contains(&line), "README lacks\n{line}");
+    }
+}
+
+/// The arm prosthesis at 90 % confidence: the README's command gives the README's line.
+#[test]
+fn confidence_design_line_matches_bpm_design() {
+    let dir = TempDir::new("readme-arm90");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/specs/arm-prosthesis.toml"
+    ))
+    .unwrap()
+    .replace(
+        "stroke = \"10 cm\"",
+        "stroke = \"10 cm\"\nconfidence = \"90 %\"",
+    );
+    std::fs::write(dir.0.join("arm90.toml"), text).unwrap();
+    let out = bpm()
+        .current_dir(&dir.0)
+        .args(["design", "arm90.toml", "--out", "arm90", "--quiet"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let line = String::from_utf8(out.stdout).unwrap();
+    let line = line.trim_end();
+    assert!(line.contains("(pessimistic "), "{line}");
+    assert!(readme().contains(line), "README lacks\n{line}");
+}

@@ -216,9 +216,15 @@ class Muscle:
         model: str = "force-based",
         motion: str = "contracting",
         errors: str = "raise",
+        band: Any = None,
     ) -> Any:
         """Muscle force, N, at gauge pressure ``pressure_pa`` (Pa) and overall length
         ``length_m`` (m), broadcast over arrays.
+
+        ``band``: a level (a fraction, ``0.9`` for 90 %) to return ``(force, lo, hi)`` instead,
+        the prediction band of ``bpm predict --band``: the model's discrepancy law fitted to the
+        built-in thesis tables at each length's L/L_y, ``lo = force·e^(−zσ)``, ``hi =
+        force·e^(zσ)``.
 
         ``model``: one of :data:`MODELS`. ``motion``: ``"contracting"`` (friction lowers the
         force, the isometric/concentric case and ``bpm predict``), ``"stretching"`` or
@@ -228,7 +234,12 @@ class Muscle:
         the first such point; ``errors="nan"``: NaN there.
         """
         shape, (p, l) = _broadcast(pressure_pa=pressure_pa, length_m=length_m)
-        return _shaped(self._m._force(p, l, model, motion, errors), shape)
+        f = self._m._force(p, l, model, motion, errors)
+        if band is None:
+            return _shaped(f, shape)
+        hw = self._m._band_half_width(l, float(band), model)
+        lo, hi = f * np.exp(-hw), f * np.exp(hw)
+        return tuple(_shaped(x, shape) for x in (f, lo, hi))
 
     def stiffness(
         self,

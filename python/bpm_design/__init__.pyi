@@ -137,6 +137,18 @@ class Muscle:
     ) -> npt.NDArray[np.float64]:
         """Force, N, at gauge pressure pressure_pa (Pa) and length length_m (m)."""
     @overload
+    def force(
+        self,
+        pressure_pa: ArrayLike,
+        length_m: ArrayLike,
+        model: Model = ...,
+        motion: MotionName = ...,
+        errors: Errors = ...,
+        *,
+        band: float,
+    ) -> tuple[Any, Any, Any]:
+        """(force, lo, hi), N: the force and its prediction band at level `band` (0.9: 90 %)."""
+    @overload
     def stiffness(
         self,
         pressure_pa: float,

@@ -401,6 +401,27 @@ impl PyMuscle {
         Ok(out.into_pyarray(py))
     }
 
+    /// Band kernel: lengths (m) -> the half-width z σ(c) in ln F of `model`'s prediction band at
+    /// `level` (a fraction), its discrepancy law on the built-in isometric tables at each
+    /// length's state c = L / L_y (`bpm predict --band`).
+    fn _band_half_width<'py>(
+        &self,
+        py: Python<'py>,
+        length_m: PyReadonlyArray1<'py, f64>,
+        level: f64,
+        model: &str,
+    ) -> PyRes<Bound<'py, PyArray1<f64>>> {
+        let l = slice("length_m", &length_m).map_err(|e| e.into_py(py))?;
+        let ly = self.inner.braid.fibre_length_m;
+        let out = crate::guard(|| {
+            let level = bpm_design::model::band::check_level(level)?;
+            let law = bpm_design::validate::band::builtin_force_law(parse_model(model)?)?;
+            Ok(l.iter().map(|&x| law.half_width(x / ly, level, 0.0)).collect::<Vec<f64>>())
+        })
+        .map_err(|e| e.into_py(py))?;
+        Ok(out.into_pyarray(py))
+    }
+
     /// Stiffness kernel: gauge pressures (Pa) and lengths (m) -> dF/dL at constant gas mass
     /// (N/m) with the full ("full") or cylindrical (5-45, "cylindrical") model.
     #[allow(clippy::too_many_arguments)]

@@ -30,6 +30,27 @@ def test_force_equals_bpm_predict_on_the_thesis_isometric_table(bpm, root, model
         assert f"{max(f, 0.0):.3f}" == r["predicted_force_n"], (r, f)
 
 
+def test_force_band_equals_bpm_predict_band(bpm, root):
+    """Muscle.force(band=0.9) gives the band of `bpm predict --band "90 %"` (issue 24)."""
+    data = root / "tests/data/isometric_force.csv"
+    rows = read_csv(bpm("predict", "--data", data, "--band", "90 %").stdout)
+    assert len(rows) == 24
+    for r in rows:
+        m = bd.Muscle.prototype(proto(r))
+        p, l = float(r["pressure_kpa"]) * 1e3, float(r["length_cm"]) / 100
+        f, lo, hi = m.force(p, l, band=0.9)
+        assert lo < f < hi
+        assert f"{lo:.3f}" == r["force_lo_n"] and f"{hi:.3f}" == r["force_hi_n"], (r, lo, hi)
+    # Arrays broadcast, and a wider level gives a wider band.
+    m = bd.Muscle.prototype("n2_D1.9_E2.5_B2.0")
+    f, lo, hi = m.force(207e3, np.array([0.26, 0.30]), band=0.99)
+    assert lo.shape == (2,) and np.all(hi - lo > 0)
+    _, lo90, hi90 = m.force(207e3, np.array([0.26, 0.30]), band=0.9)
+    assert np.all(hi - lo > hi90 - lo90)
+    with pytest.raises(bd.ModelError):
+        m.force(207e3, 0.3, band=1.5)
+
+
 def test_force_equals_bpm_predict_for_a_muscle_file_on_a_grid(bpm, root, tmp_path):
     m = bd.Muscle.prototype("n2_D1.9_E1.3_B2.0")
     muscle = tmp_path / "m.toml"
