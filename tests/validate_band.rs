@@ -6,18 +6,13 @@ use common::bpm;
 use serde_json::Value;
 
 fn json(args: &[&str]) -> Value {
-    let out = bpm()
-        .arg("validate")
-        .args(args)
-        .args(["--format", "json"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    let args: Vec<&str> = ["validate"]
+        .iter()
+        .chain(args)
+        .chain(&["--format", "json"])
+        .copied()
+        .collect();
+    common::bpm_json(&args)
 }
 
 /// Issue 24's target: on each built-in table, the 90 % band fitted without a prototype holds on
