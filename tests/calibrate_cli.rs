@@ -47,9 +47,16 @@ fn commercial_muscle_calibrates_predicts_and_feeds_the_other_commands() {
     );
     let text = String::from_utf8(out.stdout).unwrap();
     let mut lines = text.lines();
+    // The map's pressures run beyond the thesis tables' 138…207 kPa: the rows outside the
+    // validity envelope say so in an `envelope` column, and one warning line on stderr.
     assert_eq!(
         lines.next().unwrap(),
-        "length_cm,pressure_kpa,force_n,predicted_force_n,error_pct"
+        "length_cm,pressure_kpa,force_n,predicted_force_n,error_pct,envelope"
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("outside the envelope") && err.contains("pressure"),
+        "{err}"
     );
     let (mut sq, mut n, mut lo, mut hi) = (0.0, 0.0, f64::INFINITY, f64::NEG_INFINITY);
     for l in lines {

@@ -241,6 +241,16 @@ class Muscle:
         lo, hi = f * np.exp(-hw), f * np.exp(hw)
         return tuple(_shaped(x, shape) for x in (f, lo, hi))
 
+    def envelope(self, pressure_pa: Any, length_m: Any) -> Any:
+        """Whether each state (gauge pressure ``pressure_pa`` in Pa, length ``length_m`` in m)
+        lies inside the envelope the models were validated on (the ranges of the built-in
+        thesis tables in L/L_y, pressure, braid angle, D_o and d/D_o): ``None`` inside, else a
+        string naming each variable outside and how far, as ``bpm predict``'s ``envelope``
+        column. A scalar for scalar inputs, else a list in broadcast (C) order."""
+        shape, (p, l) = _broadcast(pressure_pa=pressure_pa, length_m=length_m)
+        out = self._m._envelope(p, l)
+        return out[0] if shape == () else out
+
     def stiffness(
         self,
         pressure_pa: Any,

@@ -148,6 +148,8 @@ class Muscle:
         band: float,
     ) -> tuple[Any, Any, Any]:
         """(force, lo, hi), N: the force and its prediction band at level `band` (0.9: 90 %)."""
+    def envelope(self, pressure_pa: ArrayLike, length_m: ArrayLike) -> Any:
+        """None inside the validated envelope, else what lies outside (a list for arrays)."""
     @overload
     def stiffness(
         self,

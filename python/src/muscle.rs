@@ -401,6 +401,36 @@ impl PyMuscle {
         Ok(out.into_pyarray(py))
     }
 
+    /// Envelope kernel: gauge pressures (Pa) and lengths (m) of equal size -> for each point
+    /// `None` inside the validity envelope of the built-in tables, or what lies outside.
+    fn _envelope(
+        &self,
+        py: Python<'_>,
+        pressure_pa: PyReadonlyArray1<'_, f64>,
+        length_m: PyReadonlyArray1<'_, f64>,
+    ) -> PyRes<Vec<Option<String>>> {
+        let (p, l) = (
+            slice("pressure_pa", &pressure_pa).map_err(|e| e.into_py(py))?,
+            slice("length_m", &length_m).map_err(|e| e.into_py(py))?,
+        );
+        crate::guard(|| {
+            same_len(p.len(), l.len(), ("pressure_pa", "length_m"))?;
+            let env = bpm_design::validate::envelope::builtin()
+                .map_err(crate::errors::Error::Internal)?;
+            Ok(p.iter()
+                .zip(l)
+                .map(|(&p, &l)| {
+                    env.check(bpm_design::model::envelope::State {
+                        muscle: &self.inner,
+                        length_m: l,
+                        pressure_pa: p,
+                    })
+                })
+                .collect())
+        })
+        .map_err(|e| e.into_py(py))
+    }
+
     /// Band kernel: lengths (m) -> the half-width z σ(c) in ln F of `model`'s prediction band at
     /// `level` (a fraction), its discrepancy law on the built-in isometric tables at each
     /// length's state c = L / L_y (`bpm predict --band`).
@@ -416,7 +446,9 @@ impl PyMuscle {
         let out = crate::guard(|| {
             let level = bpm_design::model::band::check_level(level)?;
             let law = bpm_design::validate::band::builtin_force_law(parse_model(model)?)?;
-            Ok(l.iter().map(|&x| law.half_width(x / ly, level, 0.0)).collect::<Vec<f64>>())
+            Ok(l.iter()
+                .map(|&x| law.half_width(x / ly, level, 0.0))
+                .collect::<Vec<f64>>())
         })
         .map_err(|e| e.into_py(py))?;
         Ok(out.into_pyarray(py))

@@ -65,6 +65,10 @@ fn _validate(
         if floor {
             v.add_floor(iso.as_ref(), con.as_ref());
         }
+        // As `bpm validate`: every row outside the validity envelope says so.
+        let env =
+            bpm_design::validate::envelope::builtin().map_err(crate::errors::Error::Internal)?;
+        v.add_envelope(env);
         Ok(bpm_design::report::Format::Json.renderer().render(&v))
     })
 }

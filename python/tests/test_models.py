@@ -51,6 +51,17 @@ def test_force_band_equals_bpm_predict_band(bpm, root):
         m.force(207e3, 0.3, band=1.5)
 
 
+def test_envelope_equals_bpm_predict_envelope(bpm, tmp_path):
+    """Muscle.envelope says what `bpm predict` says of a state outside the validated ranges."""
+    data = tmp_path / "out.csv"
+    data.write_text("n,d_o_cm,end_cm,pressure_kpa,length_cm\n2,1.9,2.5,300,30\n2,1.9,2.5,207,30\n")
+    rows = read_csv(bpm("predict", "--data", data).stdout)
+    m = bd.Muscle.prototype("n2_D1.9_E2.5_B2.0")
+    assert m.envelope(300e3, 0.30) == rows[0]["envelope"] and "pressure 300 kPa" in rows[0]["envelope"]
+    assert m.envelope(207e3, 0.30) is None and rows[1]["envelope"] == ""
+    assert m.envelope(np.array([207e3, 300e3]), 0.30)[0] is None
+
+
 def test_force_equals_bpm_predict_for_a_muscle_file_on_a_grid(bpm, root, tmp_path):
     m = bd.Muscle.prototype("n2_D1.9_E1.3_B2.0")
     muscle = tmp_path / "m.toml"
@@ -77,9 +88,14 @@ def test_contraction_equals_bpm_validate_on_the_thesis_concentric_table(bpm, roo
     csv_out = bpm("validate", "--format", "csv", "--model", "force-based").stdout
     lines = [l.split(",") for l in csv_out.splitlines()
              if l.startswith("concentric,") and ",force-based," in l]
-    assert len(lines) == len(table)
-    for r, line in zip(table, lines):
-        m = bd.Muscle.prototype(proto(r))
+    rows = json.loads(bpm("validate", "--format", "json", "--model", "force-based").stdout)
+    assert len(lines) == len(table) == len(rows["concentric"])
+    for r, line, row in zip(table, lines, rows["concentric"]):
+        # The turns the row's muscle had: as built from its deflated length where its group
+        # gave them (`as_built_turns`), the code's n otherwise.
+        n = row.get("as_built_turns", r["n"])
+        b = r.get("bladder_cm") or "2.0"
+        m = bd.Muscle.prototype(f"n{n}_D{r['d_o_cm']}_E{r['end_cm']}_B{b}")
         c = m.contraction(float(r["supply_kpa"]) * 1e3, float(r["mass_kg"]),
                           deflated_length_m=float(r["deflated_length_cm"]) / 100)
         assert f"{c * 100:.3f}" == line[5], (r, c, line)

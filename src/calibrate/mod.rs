@@ -94,8 +94,8 @@ use nested::{canonical, fit_nested};
 pub use params::Param;
 use params::{apply, apply_shared};
 pub use predict::{
-    ERROR_COLUMN, HIGH_COLUMN, LOW_COLUMN, PREDICTED_COLUMN, predict_csv, predict_csv_banded,
-    predict_csv_in,
+    ENVELOPE_COLUMN, ERROR_COLUMN, HIGH_COLUMN, LOW_COLUMN, PREDICTED_COLUMN, Predicted,
+    predict_csv, predict_csv_banded, predict_csv_in,
 };
 pub use start::{
     COMMERCIAL_BLADDER_THICKNESS_M, DEFAULT_BLADDER_M, Family, Prototype, TUBE_COVER_M,

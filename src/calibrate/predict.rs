@@ -13,6 +13,7 @@
 use super::table::{InputRow, parse_rows};
 use super::{CalibrateError, Family};
 use crate::model::band::Discrepancy;
+use crate::model::envelope::{Envelope, State};
 use crate::model::{GaugePressure, ModelId, Motion, Muscle};
 
 /// Name of the added prediction column.
@@ -21,6 +22,8 @@ pub const PREDICTED_COLUMN: &str = "predicted_force_n";
 pub const LOW_COLUMN: &str = "force_lo_n";
 /// Name of the band's upper column (`--band`).
 pub const HIGH_COLUMN: &str = "force_hi_n";
+/// Name of the column that says what of a row lies outside the validity envelope.
+pub const ENVELOPE_COLUMN: &str = "envelope";
 /// Name of the added error column.
 pub const ERROR_COLUMN: &str = "error_pct";
 
@@ -49,13 +52,25 @@ pub fn predict_csv_in(
     source: &str,
     text: &str,
 ) -> Result<String, CalibrateError> {
-    predict_csv_banded(muscle, model, family, source, text, None)
+    predict_csv_banded(muscle, model, family, source, text, None, None).map(|p| p.csv)
+}
+
+/// What [`predict_csv_banded`] returns: the CSV text, and the rows (1-based, as the file counts
+/// them) whose state lies outside the validity envelope, with what is outside.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Predicted {
+    /// The output CSV.
+    pub csv: String,
+    /// (row, what is outside) of every row outside the envelope, in file order.
+    pub outside: Vec<(usize, String)>,
 }
 
 /// [`predict_csv_in`] with, when `band` is given, the prediction band of every row at its
 /// level from its discrepancy law ([`Discrepancy`]): the columns `force_lo_n,force_hi_n` after
 /// the prediction, at the row's state c = L / L_y of its muscle. A muscle with a deflated
-/// length of its own is not known here, so L_y is the muscle's own fibre length.
+/// length of its own is not known here, so L_y is the muscle's own fibre length. With
+/// `envelope`, every row's state is checked against it ([`Envelope::check`]); when any row is
+/// outside, an `envelope` column (last) names what is outside, empty for the rows inside.
 pub fn predict_csv_banded(
     muscle: Option<&Muscle>,
     model: ModelId,
@@ -63,7 +78,8 @@ pub fn predict_csv_banded(
     source: &str,
     text: &str,
     band: Option<(f64, &Discrepancy)>,
-) -> Result<String, CalibrateError> {
+    envelope: Option<&Envelope>,
+) -> Result<Predicted, CalibrateError> {
     let (table, mut rows, has_force) = parse_rows(source, text, false)?;
     for r in &mut rows {
         if let Some(p) = &r.prototype {
@@ -73,6 +89,7 @@ pub fn predict_csv_banded(
     let mut cache: Vec<(String, Muscle)> = Vec::new();
     let mut predicted = Vec::with_capacity(rows.len());
     let mut bands = Vec::with_capacity(rows.len());
+    let mut outside: Vec<Option<String>> = Vec::with_capacity(rows.len());
     for r in &rows {
         let m = row_muscle(muscle, r, &rows, source, &mut cache)?;
         let f = model
@@ -92,6 +109,14 @@ pub fn predict_csv_banded(
             })?;
         let f = f.max(0.0);
         predicted.push(f);
+        if let Some(e) = envelope {
+            let state = State {
+                muscle: &m,
+                length_m: r.length_m,
+                pressure_pa: r.pressure_pa,
+            };
+            outside.push(e.check(state));
+        }
         if let Some((level, law)) = band {
             let hw = law.half_width(r.length_m / m.braid.fibre_length_m, level, 0.0);
             bands.push((f * (-hw).exp(), f * hw.exp()));
@@ -114,6 +139,10 @@ pub fn predict_csv_banded(
     if has_force {
         header.push(ERROR_COLUMN);
     }
+    let any_outside = outside.iter().any(Option::is_some);
+    if any_outside {
+        header.push(ENVELOPE_COLUMN);
+    }
     w.write_record(&header).map_err(write_err)?;
     for (i, ((t, r), f)) in table.rows.iter().zip(&rows).zip(&predicted).enumerate() {
         let mut rec: Vec<String> = t.cells.iter().map(|(_, v)| v.clone()).collect();
@@ -128,13 +157,23 @@ pub fn predict_csv_banded(
                 _ => String::new(),
             });
         }
+        if any_outside {
+            rec.push(outside[i].clone().unwrap_or_default());
+        }
         w.write_record(&rec).map_err(write_err)?;
     }
     let bytes = w.into_inner().map_err(|e| CalibrateError::Numerical {
         file: source.to_string(),
         message: format!("cannot write the CSV: {e}"),
     })?;
-    Ok(String::from_utf8(bytes).expect("CSV of UTF-8 cells is UTF-8"))
+    Ok(Predicted {
+        csv: String::from_utf8(bytes).expect("CSV of UTF-8 cells is UTF-8"),
+        outside: rows
+            .iter()
+            .zip(outside)
+            .filter_map(|(r, o)| Some((r.row, o?)))
+            .collect(),
+    })
 }
 
 /// The muscle of row `r`: `muscle`, or the starting muscle of its prototype columns, built (as

@@ -69,6 +69,18 @@ pub struct PredictArgs {
     pub band: Option<String>,
 }
 
+/// One warning line on stderr when rows lie outside the validity envelope (the CSV's `envelope`
+/// column says which and how far).
+pub(super) fn warn_outside(source: &str, outside: &[(usize, String)]) {
+    if let Some((row, what)) = outside.first() {
+        eprintln!(
+            "warning: {source}: {} row(s) outside the envelope the model was validated on (the \
+             `envelope` column says which); first, row {row}: {what}",
+            outside.len()
+        );
+    }
+}
+
 fn family(s: &str) -> Result<crate::calibrate::Family, CliError> {
     crate::calibrate::Family::parse(s).map_err(|e| input(anyhow::anyhow!("--family: {e}")))
 }
@@ -185,15 +197,21 @@ pub(super) fn predict(args: PredictArgs, ctx: Ctx) -> Result<(), CliError> {
         }
     };
     let text = read_text(&args.data, crate::input::Kind::Csv)?;
-    let out = crate::calibrate::predict_csv_banded(
+    let predicted = crate::calibrate::predict_csv_banded(
         muscle.as_ref(),
         model,
         family,
         &args.data.display().to_string(),
         &text,
         band.as_ref().map(|(l, d)| (*l, d)),
+        Some(
+            crate::validate::envelope::builtin()
+                .map_err(|e| CliError::Internal(anyhow::anyhow!(e)))?,
+        ),
     )
     .map_err(calibrate_error)?;
+    warn_outside(&args.data.display().to_string(), &predicted.outside);
+    let out = predicted.csv;
     let inputs = data_and_muscle(&args.data, args.muscle.as_deref());
     match &args.out {
         Some(path) => write_files(ctx, &[(path.clone(), out.into_bytes())], &inputs),

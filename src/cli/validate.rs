@@ -216,5 +216,21 @@ pub(super) fn validate(args: ValidateArgs) -> Result<(), CliError> {
     if let Some(level) = req.band {
         v.add_band(level, req.cv_fit.is_some());
     }
+    let env =
+        crate::validate::envelope::builtin().map_err(|e| CliError::Internal(anyhow::anyhow!(e)))?;
+    v.add_envelope(env);
+    let outside: Vec<(usize, String)> = v
+        .isometric
+        .iter()
+        .chain(&v.concentric)
+        .filter_map(|r| Some((r.row.row, r.envelope.clone()?)))
+        .collect();
+    if let Some((row, what)) = outside.first() {
+        eprintln!(
+            "warning: {} row(s) outside the envelope the models were validated on (JSON \
+             `envelope`); first, row {row}: {what}",
+            outside.len()
+        );
+    }
     write_stdout(&req.format.renderer().render(&v))
 }

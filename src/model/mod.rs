@@ -13,6 +13,7 @@ pub mod as_built;
 pub mod band;
 pub mod bladder;
 pub mod dynamics;
+pub mod envelope;
 pub mod equilibrium;
 pub mod family;
 pub mod force;

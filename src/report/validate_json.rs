@@ -71,7 +71,10 @@ fn rows(rows: &[RowResult], digits: i32, band_of: BandOf) -> Value {
                     };
                 }
                 if let Some(n) = r.as_built_turns {
-                    o.insert("as_built_turns".into(), json!(round(n, 4)));
+                    o.insert("as_built_turns".into(), json!(n));
+                }
+                if let Some(e) = &r.envelope {
+                    o.insert("envelope".into(), json!(e));
                 }
                 o.insert("predicted".into(), Value::Object(pred));
                 let bands: Map<String, Value> = r

@@ -329,6 +329,7 @@ mod tests {
             measured: Some(force),
             predictions: vec![(ModelId::ForceBased, Ok(model))],
             as_built_turns: None,
+            envelope: None,
         }
     }
 

@@ -24,6 +24,7 @@ use std::collections::BTreeMap;
 pub mod band;
 pub mod cv;
 pub mod ends;
+pub mod envelope;
 pub mod floor;
 
 /// The isometric table columns (`n,d_o_cm,end_cm,pressure_kpa,length_cm[,max_force_n]
@@ -150,6 +151,9 @@ pub struct RowResult {
     /// the nominal n of the prototype code was used (isometric rows, which carry no deflated
     /// length, and a concentric build alone in its group).
     pub as_built_turns: Option<f64>,
+    /// What of the row's state lies outside the validity envelope, when checked
+    /// ([`Validation::add_envelope`]); `None` inside or unchecked.
+    pub envelope: Option<String>,
 }
 
 /// Per-model error figures. `None` where no row could be compared.
@@ -360,6 +364,7 @@ fn isometric_row(row: &Row, models: &[ModelId], materials: Materials) -> RowResu
         measured: row.values[5],
         predictions,
         as_built_turns: None,
+        envelope: None,
     }
 }
 
@@ -403,6 +408,7 @@ fn concentric_row(
         measured: row.values[7],
         predictions,
         as_built_turns: turns,
+        envelope: None,
     }
 }
 
