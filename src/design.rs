@@ -130,8 +130,44 @@ pub struct TooLong {
     pub shards: f64,
 }
 
+/// The speed search refused up front: its simulations would take beyond
+/// [`sweep::MAX_RUN_SECONDS`].
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "{file}: the speed search could simulate up to {} candidates (the short-list of {}, then batches twice as large until `top` pass), \
+     at about {} each (about {:.0} integration steps: the [speed] lift lasts {}, with the valve's inlet_area of {}), \
+     so about {} on {threads} threads with the sweep (the short-list alone about {}); the limit of one run is {}. \
+     Bring it down with a larger [speed] inlet_area (e.g. \"0.02 cm2\"), a shorter max_stroke_time, or a coarser [sweep]",
+    .speed.simulations,
+    .speed.shortlist,
+    crate::units::format_si(.speed.per_simulation_s, crate::units::Dimension::Time),
+    .speed.steps,
+    crate::units::format_si(*.lift_s, crate::units::Dimension::Time),
+    crate::units::format_si(*.inlet_area_m2, crate::units::Dimension::Area),
+    crate::units::format_si(*.seconds, crate::units::Dimension::Time),
+    crate::units::format_si(.speed.shortlist_s, crate::units::Dimension::Time),
+    crate::units::format_si(*.limit_s, crate::units::Dimension::Time)
+)]
+pub struct SpeedTooLong {
+    /// The spec file.
+    pub file: String,
+    /// The estimate of the search.
+    pub speed: sweep::speed::SpeedEstimate,
+    /// How long each simulated lift lasts, s.
+    pub lift_s: f64,
+    /// The valve's inlet area, m² (physical).
+    pub inlet_area_m2: f64,
+    /// Threads of the pool it was estimated on.
+    pub threads: usize,
+    /// Estimated wall time of the sweep and the search, s.
+    pub seconds: f64,
+    /// The limit of one run, s.
+    pub limit_s: f64,
+}
+
 /// The run-time estimate of a sweep with `plan`, or [`TooLong`] when it is beyond
-/// [`sweep::MAX_RUN_SECONDS`] on the current thread pool.
+/// [`sweep::MAX_RUN_SECONDS`] on the current thread pool (the speed search is checked after the
+/// sweep, by [`check_speed_time`]).
 pub fn check_run_time(
     plan: &sweep::Plan,
     shard: Shard,
@@ -151,6 +187,45 @@ pub fn check_run_time(
         });
     }
     Ok(est)
+}
+
+/// Refuse the speed search of a swept state before its first batch when its simulations
+/// ([`sweep::speed::estimate`]) with the sweep's `sweep_s` would take beyond
+/// [`sweep::MAX_RUN_SECONDS`].
+pub fn check_speed_time(
+    spec: &DesignSpec,
+    state: &sweep::SweepState,
+    sweep_s: f64,
+    file: &str,
+) -> Result<Option<sweep::speed::SpeedEstimate>, SpeedTooLong> {
+    let (Some(speed), Some(sp)) = (sweep::speed::estimate(spec, state), &spec.speed) else {
+        return Ok(None);
+    };
+    let limit = sweep::MAX_RUN_SECONDS;
+    let total = sweep_s + speed.seconds;
+    if total > limit {
+        return Err(SpeedTooLong {
+            file: file.to_string(),
+            speed,
+            lift_s: sp.max_stroke_time_s.map_or(10.0, |t| (3.0 * t).max(2.0)),
+            inlet_area_m2: sp.inlet_area_m2,
+            threads: rayon::current_num_threads(),
+            seconds: total,
+            limit_s: limit,
+        });
+    }
+    Ok(Some(speed))
+}
+
+/// Why a run gave no result.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// Its speed search was refused before the first batch (bad input: exit 2).
+    #[error(transparent)]
+    SpeedTooLong(#[from] SpeedTooLong),
+    /// Drawing the charts failed.
+    #[error(transparent)]
+    Chart(#[from] crate::chart::ChartError),
 }
 
 /// What a (sharded) run leaves for the merge: the spec and the full-precision sweep state.
@@ -415,7 +490,7 @@ pub fn run(
     shard: Shard,
     progress: &(dyn Fn(u64) + Sync),
     speed_progress: &dyn Fn(&str),
-) -> Result<Rendered, crate::chart::ChartError> {
+) -> Result<Rendered, RunError> {
     run_with_plan(
         &sweep::Plan::new(spec),
         source,
@@ -432,7 +507,7 @@ pub fn run_with_plan(
     shard: Shard,
     progress: &(dyn Fn(u64) + Sync),
     speed_progress: &dyn Fn(&str),
-) -> Result<Rendered, crate::chart::ChartError> {
+) -> Result<Rendered, RunError> {
     let spec = plan.spec();
     let t0 = std::time::Instant::now();
     let st = sweep::run_plan(plan, shard, progress);
@@ -441,6 +516,16 @@ pub fn run_with_plan(
         elapsed_s: plan.build_seconds + t0.elapsed().as_secs_f64(),
         threads: rayon::current_num_threads(),
     };
+    if shard == Shard::ALL
+        && let Some(est) = check_speed_time(spec, &st, info.elapsed_s, &source.file)?
+        && est.seconds > 10.0
+    {
+        speed_progress(&format!(
+            "the speed search may simulate up to {} candidates, about {} at most",
+            est.simulations,
+            crate::units::format_si(est.seconds, crate::units::Dimension::Time)
+        ));
+    }
     let state_file = StateFile {
         spec_file: source.file.clone(),
         spec_id: source.id.clone(),
@@ -450,7 +535,7 @@ pub fn run_with_plan(
         family: spec.family.clone(),
         state: st,
     };
-    render(spec, info, &state_file, speed_progress)
+    Ok(render(spec, info, &state_file, speed_progress)?)
 }
 
 /// Why shard outputs cannot be merged.

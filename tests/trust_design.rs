@@ -602,3 +602,35 @@ fn threads_do_not_change_results() {
         );
     }
 }
+
+/// Issue 25 point 1: a speed search whose lifts each spend their whole step budget (a valve of
+/// 1e-8 cm² over a 3e5 s stroke) is refused before its first batch, with the estimate and how to
+/// bring it down (exit 2, nothing written), instead of running for hours after a sub-second
+/// sweep.
+#[test]
+fn speed_search_over_the_limit_is_refused_with_its_estimate() {
+    let dir = TempDir::new("speed-too-long");
+    let text = spec_text("arm-prosthesis.toml").replace(
+        "inlet_area = \"0.02 cm2\"",
+        "inlet_area = \"1e-8 cm2\"\nmax_stroke_time = \"3e5 s\"",
+    );
+    assert!(text.contains("3e5 s"));
+    let spec = write(&dir.0, "slow.toml", &text);
+    let out = &dir.0.join("out");
+    let t0 = std::time::Instant::now();
+    bpm()
+        .args(["design", "-q"])
+        .arg(&spec)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .code(2)
+        .stderr(
+            predicate::str::contains("slow.toml: the speed search could simulate up to")
+                .and(predicate::str::contains("integration steps"))
+                .and(predicate::str::contains("the limit of one run is"))
+                .and(predicate::str::contains("larger [speed] inlet_area")),
+        );
+    assert!(t0.elapsed().as_secs() < 60, "refused up front");
+    assert!(!out.exists(), "nothing written");
+}

@@ -186,7 +186,10 @@ fn design_one(
     let note = |s: &str| ctx.note(&format!("{}: {s}", spec.name));
     let rendered = crate::design::run_with_plan(&plan, &l.source, shard, &tick, &note);
     bar.finish_and_clear();
-    let rendered = rendered.map_err(|e| CliError::Internal(e.into()))?;
+    let rendered = rendered.map_err(|e| match e {
+        crate::design::RunError::SpeedTooLong(e) => input(e),
+        crate::design::RunError::Chart(e) => CliError::Internal(e.into()),
+    })?;
     let owner = crate::design::SpecSource::owner(&l.source.id, shard);
     write_result(ctx, out, &owner, &rendered.files, &inputs)?;
     write_stdout(&format!(

@@ -72,6 +72,108 @@ pub struct SweepState {
     pub pareto: Pareto,
     /// Infeasible candidates missing each requirement or limit, in the order of [`MISS_KINDS`].
     pub miss_counts: [u64; 6],
+    /// With a speed requirement on the whole grid: the best [`speed::MAX_SIMULATED`] feasible
+    /// candidates of the static ranking, which the speed search walks down without sweeping the
+    /// grid again. Not part of a state file (a shard's speed search runs on the merge).
+    #[serde(skip)]
+    pub pool: Option<RankPool>,
+}
+
+/// A bounded list of the best feasible candidates under [`rank_order`], as a heap (worst on top):
+/// O(log k) per offer, so it can hold the speed search's whole reach.
+#[derive(Clone, Debug, Default)]
+pub struct RankPool {
+    k: usize,
+    heap: std::collections::BinaryHeap<Ranked>,
+}
+
+/// A candidate ordered by [`rank_order`] (a total order: ties are broken by grid index).
+#[derive(Clone, Debug)]
+struct Ranked(Candidate);
+
+impl PartialEq for Ranked {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other).is_eq()
+    }
+}
+impl Eq for Ranked {}
+impl PartialOrd for Ranked {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Ranked {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        rank_order(&self.0, &other.0)
+    }
+}
+
+impl RankPool {
+    /// An empty pool of capacity `k`.
+    pub fn new(k: usize) -> RankPool {
+        RankPool {
+            k,
+            heap: std::collections::BinaryHeap::new(),
+        }
+    }
+
+    /// Would a candidate with key `c` enter the pool?
+    #[inline]
+    fn admits(&self, c: &RankKey) -> bool {
+        self.heap.len() < self.k
+            || self
+                .heap
+                .peek()
+                .is_some_and(|w| rank_cmp(c, &RankKey::of(&w.0)).is_lt())
+    }
+
+    /// A score above which no candidate enters the pool now (∞ while it has room).
+    #[inline]
+    fn threshold(&self) -> f64 {
+        if self.heap.len() < self.k {
+            f64::INFINITY
+        } else {
+            self.heap.peek().map_or(f64::NEG_INFINITY, |w| w.0.score)
+        }
+    }
+
+    /// Offer a candidate.
+    fn offer(&mut self, c: Candidate) {
+        if self.admits(&RankKey::of(&c)) {
+            self.heap.push(Ranked(c));
+            if self.heap.len() > self.k {
+                self.heap.pop();
+            }
+        }
+    }
+
+    /// Merge another pool into this one.
+    fn merge(&mut self, other: RankPool) {
+        self.k = self.k.max(other.k);
+        for c in other.heap {
+            self.offer(c.0);
+        }
+    }
+
+    /// The candidates, best first.
+    pub fn sorted(&self) -> Vec<Candidate> {
+        self.heap
+            .clone()
+            .into_sorted_vec()
+            .into_iter()
+            .map(|r| r.0)
+            .collect()
+    }
+
+    /// Candidates held.
+    pub fn len(&self) -> usize {
+        self.heap.len()
+    }
+
+    /// True when it holds none.
+    pub fn is_empty(&self) -> bool {
+        self.heap.is_empty()
+    }
 }
 
 /// The requirements and limits a candidate can miss, in the order of `SweepState::miss_counts`.
@@ -133,10 +235,14 @@ impl SweepState {
     fn keep_feasible(&mut self, k: &RankKey, pareto: bool, make: impl FnOnce() -> Candidate) {
         let pareto = pareto && self.pareto.admits_key(k);
         let top = self.top.admits_rank(k);
-        if pareto || top {
+        let pool = self.pool.as_ref().is_some_and(|p| p.admits(k));
+        if pareto || top || pool {
             let c = make();
             if pareto {
                 self.pareto.offer(c.clone());
+            }
+            if let Some(p) = self.pool.as_mut().filter(|_| pool) {
+                p.offer(c.clone());
             }
             if top {
                 self.top.offer(c, rank_order);
@@ -166,7 +272,8 @@ impl SweepState {
     /// pre-filter in front of the exact test of [`TopK::admits_rank`].
     #[inline]
     fn top_threshold(&self) -> f64 {
-        threshold(&self.top, |c| c.score)
+        let top = threshold(&self.top, |c| c.score);
+        self.pool.as_ref().map_or(top, |p| top.max(p.threshold()))
     }
 
     /// A shortfall above which no candidate enters the nearest misses now.
@@ -192,6 +299,13 @@ impl SweepState {
         self.misses.k = self.misses.k.max(other.misses.k);
         self.misses.merge(other.misses, miss_order);
         self.pareto.merge(other.pareto);
+        self.pool = match (self.pool, other.pool) {
+            (Some(mut a), Some(b)) => {
+                a.merge(b);
+                Some(a)
+            }
+            (a, b) => a.or(b),
+        };
         self
     }
 }
@@ -504,16 +618,23 @@ pub fn run_plan(plan: &Plan, shard: Shard, progress: &(dyn Fn(u64) + Sync)) -> S
     let spec = plan.spec();
     // With a speed requirement, keep enough statically ranked candidates for the short-list.
     let keep = spec.top.max(spec.speed.as_ref().map_or(0, |s| s.shortlist));
+    // On the whole grid, also keep what the speed search may walk down to, so that it never
+    // sweeps the grid again.
+    let pool = (spec.speed.is_some() && shard == Shard::ALL).then_some(speed::MAX_SIMULATED);
+    let fresh = || SweepState {
+        pool: pool.map(RankPool::new),
+        ..SweepState::new(keep)
+    };
     let np = spec.grid.pressure_pa.len() as u64;
     chunks(shard_cells(spec, shard), cells_per_chunk(spec))
         .map(|cells| {
-            let mut st = SweepState::new(keep);
+            let mut st = fresh();
             let n = cells.end - cells.start;
             eval_cells(plan, cells, &mut st);
             progress(n * np);
             st
         })
-        .reduce(|| SweepState::new(keep), SweepState::merge)
+        .reduce(fresh, SweepState::merge)
 }
 
 /// The filtered top list of [`ranked_after`].

@@ -41,20 +41,33 @@ pub struct SpeedOutcome {
     pub stopped_at_limit: bool,
 }
 
-fn check(spec: &DesignSpec, c: &Candidate) -> (Candidate, Option<String>) {
-    let (Some(sp), Mode::Concentric { force_n, stroke_m }) = (&spec.speed, &spec.mode) else {
-        return (c.clone(), None);
-    };
-    let mut out = c.clone();
-    let m = match spec.family.build(c.turns, c.d_o_m, c.end_diameter_m) {
-        Ok(m) => m,
-        Err(e) => return (out, Some(e.to_string())),
-    };
+/// How long a candidate's simulated lift lasts, s: three times the longest acceptable stroke time
+/// (at least 2 s), or 10 s without one.
+fn lift_duration(sp: &crate::spec::Speed) -> f64 {
+    sp.max_stroke_time_s.map_or(10.0, |t| (3.0 * t).max(2.0))
+}
+
+/// The simulation of candidate `c`'s lift: its muscle and configuration.
+fn lift(
+    spec: &DesignSpec,
+    sp: &crate::spec::Speed,
+    force_n: f64,
+    c: &Candidate,
+) -> Result<
+    (
+        crate::model::muscle::Muscle,
+        crate::model::dynamics::SimConfig,
+    ),
+    String,
+> {
+    let m = spec
+        .family
+        .build(c.turns, c.d_o_m, c.end_diameter_m)
+        .map_err(|e| e.to_string())?;
     let supply = sp.supply_pa.unwrap_or(c.pressure_pa);
-    let duration = sp.max_stroke_time_s.map_or(10.0, |t| (3.0 * t).max(2.0));
     let schedule = vec![Phase {
         kind: PhaseKind::Inflate,
-        duration_s: duration,
+        duration_s: lift_duration(sp),
         opening: 1.0,
     }];
     let cfg = crate::simulate::config(
@@ -68,6 +81,19 @@ fn check(spec: &DesignSpec, c: &Candidate) -> (Candidate, Option<String>) {
         c.rest_length_m,
         None,
     );
+    Ok((m, cfg))
+}
+
+fn check(spec: &DesignSpec, c: &Candidate) -> (Candidate, Option<String>) {
+    let (Some(sp), Mode::Concentric { force_n, stroke_m }) = (&spec.speed, &spec.mode) else {
+        return (c.clone(), None);
+    };
+    let mut out = c.clone();
+    let duration = lift_duration(sp);
+    let (m, cfg) = match lift(spec, sp, *force_n, c) {
+        Ok(x) => x,
+        Err(e) => return (out, Some(e)),
+    };
     let r = match simulate(&m, &cfg) {
         Ok(r) => r,
         Err(e) => return (out, Some(e.to_string())),
@@ -118,9 +144,10 @@ pub const MAX_SIMULATED: usize = 10_000;
 /// Apply the speed requirement: simulate the static ranking in batches, best first, until
 /// `spec.top` candidates pass, every feasible candidate has been simulated, or
 /// [`MAX_SIMULATED`] is reached. The first batch is the spec's short-list (taken from `state`);
-/// each further batch is twice the size of the one before and comes from
-/// [`ranked_after`](super::ranked_after), which sweeps the grid again and keeps only the
-/// candidates ranked after the last one simulated. `progress` receives one line per batch.
+/// each further batch is twice the size of the one before and comes from the sweep's
+/// [`pool`](super::SweepState::pool) (the best [`MAX_SIMULATED`] of the static ranking, kept by
+/// the one sweep). A state without a pool (a merge of shards) gets further batches from
+/// [`ranked_after`](super::ranked_after), which sweeps the grid again. `progress` receives one line per batch.
 ///
 /// For a partial (sharded) state the search is not run: the speed requirement is judged on the
 /// merged ranking.
@@ -133,13 +160,20 @@ pub fn search(spec: &DesignSpec, state: &SweepState, progress: &dyn Fn(&str)) ->
         feasible_static: state.feasible,
         ..SpeedOutcome::default()
     };
-    let mut pool: std::collections::VecDeque<Candidate> = state.top.items.iter().cloned().collect();
+    // The sweep's pool holds every candidate the search may reach (then the grid is swept once);
+    // a merged or reference state has only its top list, and the search sweeps for the rest.
+    let mut pool: std::collections::VecDeque<Candidate> = match &state.pool {
+        Some(p) => p.sorted().into(),
+        None => state.top.items.iter().cloned().collect(),
+    };
     let mut batch_size = sp.shortlist.max(1);
     let mut last: Option<Candidate> = None;
     while out.ranked.len() < spec.top && out.simulated < feasible.min(MAX_SIMULATED) {
         let want = batch_size.min(MAX_SIMULATED - out.simulated);
         if pool.is_empty() {
-            let Some(after) = &last else { break };
+            let Some(after) = last.as_ref().filter(|_| state.pool.is_none()) else {
+                break;
+            };
             pool.extend(super::ranked_after(spec, after, want));
             if pool.is_empty() {
                 break;
@@ -172,4 +206,87 @@ pub fn search(spec: &DesignSpec, state: &SweepState, progress: &dyn Fn(&str)) ->
         && (out.simulated as u64) < state.feasible;
     out.ranked.truncate(spec.top);
     out
+}
+
+/// Integration steps a probe simulation of [`estimate`] may take (a few tens of milliseconds).
+const PROBE_STEPS: usize = 20_000;
+
+/// The up-front estimate of the speed search's simulations.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpeedEstimate {
+    /// Estimated wall time of one simulation, s (at most its step budget's worth).
+    pub per_simulation_s: f64,
+    /// Integration steps one simulation is estimated to take (at most the budget).
+    pub steps: f64,
+    /// Most simulations the search may run: every feasible candidate, at most
+    /// [`MAX_SIMULATED`].
+    pub simulations: u64,
+    /// Simulations of the first batch (the short-list).
+    pub shortlist: u64,
+    /// Wall time of the first batch on the current pool, s.
+    pub shortlist_s: f64,
+    /// Wall time of every batch the search may run on the current pool, s.
+    pub seconds: f64,
+}
+
+/// Estimate the simulations of [`search`] after the sweep, before any batch: a probe lift of the
+/// first two candidates of the static ranking (at most [`PROBE_STEPS`] steps each) gives the
+/// cost of a step and the steps a lift needs: the probe's own when it finishes, else the whole
+/// step budget (a lift over budget stops there and counts as a miss; the lift lasts three times
+/// the requested stroke time, and a valve that fills slowly needs many steps). The search may
+/// simulate every batch until [`MAX_SIMULATED`] or every feasible candidate: the short-list,
+/// then twice as many each time, each batch sharing the pool's threads. `None` without a speed
+/// requirement or a feasible candidate.
+pub fn estimate(spec: &DesignSpec, state: &SweepState) -> Option<SpeedEstimate> {
+    let (Some(sp), Mode::Concentric { force_n, .. }) = (&spec.speed, &spec.mode) else {
+        return None;
+    };
+    let mut per_step = 0.0f64;
+    let mut steps = 0.0f64;
+    let mut probed = false;
+    for c in state.top.items.iter().take(2) {
+        let Ok((m, mut cfg)) = lift(spec, sp, *force_n, c) else {
+            continue;
+        };
+        cfg.max_steps = PROBE_STEPS;
+        let t0 = std::time::Instant::now();
+        let r = simulate(&m, &cfg);
+        let took = t0.elapsed().as_secs_f64();
+        let (n, need) = match r {
+            Ok(_) => (PROBE_STEPS as f64, PROBE_STEPS as f64),
+            // The rate of a lift's first steps is no bound on the rest (the steps shrink once
+            // the muscle moves): a lift longer than the probe is taken at its whole budget.
+            Err(crate::model::dynamics::SimError::StepBudget { steps, .. }) => (
+                steps.max(1) as f64,
+                crate::model::dynamics::MAX_STEPS as f64,
+            ),
+            Err(_) => continue,
+        };
+        probed = true;
+        per_step = per_step.max(took / n);
+        steps = steps.max(need);
+    }
+    if !probed {
+        return None;
+    }
+    let per_simulation_s = per_step * steps;
+    let threads = rayon::current_num_threads().max(1) as u64;
+    let simulations = state.feasible.min(MAX_SIMULATED as u64);
+    let shortlist = (sp.shortlist.max(1) as u64).min(simulations);
+    let batch_s = |n: u64| n.div_ceil(threads) as f64 * per_simulation_s;
+    let (mut seconds, mut done, mut batch) = (0.0, 0u64, shortlist);
+    while done < simulations {
+        let n = batch.min(simulations - done);
+        seconds += batch_s(n);
+        done += n;
+        batch = batch.saturating_mul(2);
+    }
+    Some(SpeedEstimate {
+        per_simulation_s,
+        steps,
+        simulations,
+        shortlist,
+        shortlist_s: batch_s(shortlist),
+        seconds,
+    })
 }
