@@ -616,7 +616,7 @@ fn speed_search_over_the_limit_is_refused_with_its_estimate() {
     );
     assert!(text.contains("3e5 s"));
     let spec = write(&dir.0, "slow.toml", &text);
-    let out = &dir.0.join("out");
+    let out = dir.0.join("out");
     let t0 = std::time::Instant::now();
     bpm()
         .args(["design", "-q"])
