@@ -25,7 +25,6 @@
 use super::{RowResult, Validation, prediction, v};
 use crate::model::ModelId;
 use crate::model::band::Discrepancy;
-use crate::model::muscle::fibre_length;
 
 /// Which table a row is from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -36,14 +35,9 @@ pub enum Test {
     Concentric,
 }
 
-/// The fibre length L_y of a row's muscle, cm.
-fn fibre_length_cm(r: &RowResult) -> f64 {
-    fibre_length(r.as_built_turns.unwrap_or(v(&r.row, 0)), v(&r.row, 1))
-}
-
 /// The state c of row `r` under model `id`'s prediction (no measurement needed).
 pub fn state(r: &RowResult, id: ModelId, test: Test) -> Option<f64> {
-    let ly = fibre_length_cm(r);
+    let ly = r.fibre_length_cm();
     match test {
         Test::Isometric => Some(v(&r.row, 4) / ly),
         Test::Concentric => Some((v(&r.row, 6) - prediction(r, id)?) / ly),

@@ -156,6 +156,17 @@ pub struct RowResult {
     pub envelope: Option<String>,
 }
 
+impl RowResult {
+    /// The fibre length L_y of the row's muscle, cm: of its turns as built where known
+    /// ([`RowResult::as_built_turns`]), of the code's n otherwise.
+    pub fn fibre_length_cm(&self) -> f64 {
+        fibre_length(
+            self.as_built_turns.unwrap_or(v(&self.row, 0)),
+            v(&self.row, 1),
+        )
+    }
+}
+
 /// Per-model error figures. `None` where no row could be compared.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Summary {
